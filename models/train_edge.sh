@@ -13,4 +13,4 @@ cmake --build "$BUILD" --target sqhoi-synth -j 2
 nice -n 19 "$BUILD/tools/synth/sqhoi-synth" dataset --config models/configs/edge.json --out "$DATA" \
   --seed 1 --split-seed 1 --train-per-action 30 --test-per-action 8
 nice -n 19 /usr/bin/python3 models/sqhoi/train.py --config models/configs/edge.json --data "$DATA" --split S0 \
-  --out "$OUT" --epochs 14 --max-minutes 85 --batch 4 --lr 5e-4 --warmup 100 --seed 1 --threads 1 --bn train "$@"
+  --out "$OUT" --epochs 30 --max-minutes 85 --batch 4 --lr 5e-4 --warmup 100 --seed 1 --threads 1 --bn train "$@"

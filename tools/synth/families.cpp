@@ -11,8 +11,10 @@ ShapeFamily FamilyForNoun(const std::string& noun) {
   if (noun == "lotion") return {{0.35f, 0.7f}, {0.6f, 1.0f}, {0.028f, 0.036f}, {0.018f, 0.026f}, {0.065f, 0.085f}};
   if (noun == "spray") return {{0.15f, 0.35f}, {0.85f, 1.1f}, {0.022f, 0.03f}, {0, 0}, {0.075f, 0.1f}, true};
   if (noun == "milk") return {{0.15f, 0.35f}, {0.15f, 0.35f}, {0.033f, 0.043f}, {0, 0}, {0.08f, 0.1f}, true};
-  if (noun == "cocoa") return {{0.15f, 0.35f}, {0.85f, 1.1f}, {0.036f, 0.046f}, {0, 0}, {0.045f, 0.065f}, true};
-  if (noun == "chips") return {{0.15f, 0.3f}, {0.85f, 1.1f}, {0.033f, 0.04f}, {0, 0}, {0.095f, 0.12f}, true};
+  // Squat tin: height / radius 0.6-1.0, where espresso is 1.0-1.9.
+  if (noun == "cocoa") return {{0.15f, 0.35f}, {0.85f, 1.1f}, {0.04f, 0.05f}, {0, 0}, {0.028f, 0.038f}, true};
+  // Pillow-shaped bag: the only flat, rounded noun (a tube would differ from spray by size alone).
+  if (noun == "chips") return {{0.5f, 0.8f}, {0.3f, 0.5f}, {0.06f, 0.075f}, {0.015f, 0.025f}, {0.08f, 0.1f}};
   if (noun == "cappuccino") return {{0.15f, 0.35f}, {0.15f, 0.35f}, {0.045f, 0.06f}, {0.028f, 0.036f}, {0.06f, 0.075f}};
   // Unknown noun: a family from the name's FNV-1a hash, so any config works.
   uint64_t h = 1469598103934665603ull;

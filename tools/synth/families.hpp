@@ -1,7 +1,7 @@
 // Shape family of each noun: superquadric exponent and semi-axis ranges
-// (metres). Several nouns share a family type with overlapping sizes
-// (cylinders: espresso, cocoa, spray, chips, lotion; boxes: milk,
-// cappuccino, book) so size and proportions, not colour, tell them apart.
+// (metres). Several nouns share a family type (cylinders: espresso, cocoa,
+// spray, lotion; boxes: milk, cappuccino, book; chips is a pillow bag) and
+// differ in proportions, which survive the unknown depth, not colour.
 #pragma once
 
 #include <string>
