@@ -104,6 +104,7 @@ std::string Row(const sqhoi::AttentionOp& a) {
          ", .scratch = " + I(a.scratch) + ", .heads = " + I(a.heads) + ", .mask = {.kind = sqhoi::MaskKind::" +
          MaskName(a.mask.kind) + ", .offset = " + I(a.mask.offset) + ", .window = " + I(a.mask.window) +
          "}, .score_scale = " + Req(a.score_scale) + ", .score_zero_point = " + I(a.score_zero_point) +
+         ", .scores = sqhoi::DType::" + DTypeName(a.scores) +
          ", .softmax_logit_scale = " + Req(a.softmax_logit_scale) + ", .probs = sqhoi::DType::" +
          DTypeName(a.probs) + ", .output_scale = " + Req(a.output_scale) + "}";
 }

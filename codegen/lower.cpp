@@ -377,27 +377,34 @@ class Lowerer {
                                                             : sqhoi::MaskKind::kNone;
     a.mask.offset = op.mask == codegen::MaskKind::kKeyPadding ? op.key_offset : 0;
     a.mask.window = op.mask == codegen::MaskKind::kBlock ? op.block : 1;
-    // 1/sqrt(d_head) folded into the Q x K scale; int8 scores at a calibrated
-    // symmetric scale (scores beyond it saturate, where softmax is ~one-hot anyway).
+    // 1/sqrt(d_head) folded into the Q x K scale. Scores are int16 at a calibrated
+    // symmetric scale and probabilities int16 at 1/32768: trained attention can be
+    // near one-hot with scores in the thousands (the edge geo decoder reaches 1e4),
+    // which int8 cannot span at the softmax's <16 logits per unit, and uint8
+    // probabilities cost 1-12% relative error of P*V where int16 cost 1e-4..1e-3
+    // (tests/kernels/test_softmax_accuracy.cpp).
     const double qk_scale = static_cast<double>(p_.tensors[a.q].q.scale) * p_.tensors[a.k].q.scale /
                             std::sqrt(static_cast<double>(d / op.heads));
     const auto it = obs_.find(ScoresTapName(n.output));
     if (it == obs_.end() || it->second.count() == 0)
       throw std::runtime_error("lower: no calibration observations for '" + ScoresTapName(n.output) + "'");
     const auto [lo, hi] = it->second.Range(opt_.observer);
-    const double score_scale = std::max<double>(std::max(std::fabs(lo), std::fabs(hi)), 1e-6) / 127.0;
+    const double score_scale = std::max<double>(std::max(std::fabs(lo), std::fabs(hi)), 1e-6) / 32767.0;
+    a.scores = sqhoi::DType::kInt16;
     a.score_scale = MakeRequantizer(qk_scale / score_scale, "attention '" + n.output + "' score");
     a.score_zero_point = 0;
     ref::SoftmaxParams sp;
     const Status s = ref::MakeSoftmaxParams(static_cast<float>(score_scale), 1.0f, &sp);
-    if (!s.ok()) throw std::runtime_error("lower: attention '" + n.output + "': " + s.message);
+    if (!s.ok())
+      throw std::runtime_error("lower: attention '" + n.output + "': " + s.message + " (calibrated scores in [" +
+                               std::to_string(lo) + ", " + std::to_string(hi) + "])");
     a.softmax_logit_scale = sp.logit_scale;
-    a.probs = sqhoi::DType::kUInt8;  // probabilities at 1/256
+    a.probs = sqhoi::DType::kInt16;  // probabilities at 1/32768
     const QuantParams out_q = Calibrated(n.output);
-    a.output_scale = MakeRequantizer(static_cast<double>(p_.tensors[a.v].q.scale) / (256.0 * out_q.scale),
+    a.output_scale = MakeRequantizer(static_cast<double>(p_.tensors[a.v].q.scale) / (32768.0 * out_q.scale),
                                      "attention '" + n.output + "' output");
     a.scratch = NewTensor(n.output + ".scratch", Region::kArena, sqhoi::DType::kUInt8,
-                          MakeShape(static_cast<int32_t>(AttentionScratchBytes(lq, lk, a.probs))), {});
+                          MakeShape(static_cast<int32_t>(AttentionScratchBytes(lq, lk, a.scores, a.probs))), {});
     first_[a.scratch] = last_[a.scratch] = step_;
     a.output = Output(n.output, out_q, true, int64_t{2} * lq * lk * d);
     p_.attentions.push_back(a);

@@ -2,6 +2,9 @@
 #   sqhoi_model_edge  — the committed edge checkpoint (tests/fixtures/edge)
 #   sqhoi_model_paper — seeded random weights (export.py --random-init --seed 1),
 #                       built when /usr/bin/python3 has torch (SQHOI_PAPER_MODEL).
+#   sqhoi_model_edge_trained — the trained edge checkpoint (models/trained/edge),
+#                       calibrated on sqhoi-synth clips rendered at build time
+#                       (desktop builds only: cross builds have no host sqhoi-synth).
 include(sqhoi_add_model)
 
 set(SQHOI_CALIBRATION "synthetic:8" CACHE STRING "Calibration clips of the built packages")
@@ -10,6 +13,26 @@ sqhoi_add_model(TARGET sqhoi_model_edge NAME edge
   CHECKPOINT ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
   CONFIG ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
   CALIBRATION ${SQHOI_CALIBRATION})
+
+# Calibration of the trained package: one sqhoi-synth clip per action from a
+# seed the training dataset does not use (docs/synthetic.md, "Calibration").
+set(SQHOI_TRAINED_OBSERVER minmax CACHE STRING "Range observer of the trained edge package (minmax, percentile, mse)")
+if(SQHOI_DESKTOP)
+  set(trained_calibration ${CMAKE_CURRENT_BINARY_DIR}/edge_trained_calibration)
+  add_custom_command(
+    OUTPUT ${trained_calibration}/index.json
+    COMMAND sqhoi-synth dataset --config ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
+            --out ${trained_calibration} --seed 7 --train-per-action 1 --test-per-action 0
+    DEPENDS sqhoi-synth ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
+    COMMENT "sqhoi-synth: calibration clips of the trained edge package"
+    VERBATIM)
+  sqhoi_add_model(TARGET sqhoi_model_edge_trained NAME edge_trained
+    CHECKPOINT ${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors
+    CONFIG ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
+    CALIBRATION ${trained_calibration}/clips
+    OBSERVER ${SQHOI_TRAINED_OBSERVER}
+    DEPENDS ${trained_calibration}/index.json)
+endif()
 
 # Off by default in Debug (ASan, -O0): the paper calibration would take far too long there.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")

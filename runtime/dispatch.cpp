@@ -95,14 +95,14 @@ Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.
-template <typename Prob>
+template <typename Score, typename Prob>
 Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
   const TensorDesc &q = p.tensors[a.q], &k = p.tensors[a.k], &v = p.tensors[a.v], &out = p.tensors[a.output];
   const int32_t lq = Rows(q), lk = Rows(k), d = Cols(q), dh = d / a.heads;
   uint8_t* scratch = ArenaBytes(p, arena, a.scratch);
-  int8_t* scores = reinterpret_cast<int8_t*>(scratch);
-  const int64_t scores_bytes = int64_t{lq} * lk;
-  Prob* probs = reinterpret_cast<Prob*>(scratch + (scores_bytes + 1) / 2 * 2);
+  Score* scores = reinterpret_cast<Score*>(scratch);
+  const int64_t scores_count = int64_t{lq} * lk;
+  Prob* probs = reinterpret_cast<Prob*>(scratch + (scores_count * int64_t{sizeof(Score)} + 1) / 2 * 2);
 
   ref::SoftmaxMask mask;
   mask.valid_keys = VisibleKeys(a.mask, valid, lk);
@@ -111,10 +111,10 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
   for (int32_t h = 0; h < a.heads; ++h) {
     const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
     const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
-    const ref::MatrixSlices<int8_t> sc{scores, scores_bytes, lk, 0, a.score_zero_point};
-    SQHOI_RETURN_IF_ERROR((ref::MatMulABt<int8_t, int8_t>({1, lq, lk, dh}, {a.score_scale, {}}, qh, kh, sc)));
+    const ref::MatrixSlices<Score> sc{scores, scores_count, lk, 0, a.score_zero_point};
+    SQHOI_RETURN_IF_ERROR((ref::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
     SQHOI_RETURN_IF_ERROR(ref::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
-    const ref::MatrixSlices<const Prob> ph{probs, scores_bytes, lk, 0, 0};
+    const ref::MatrixSlices<const Prob> ph{probs, scores_count, lk, 0, 0};
     const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
     const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
     SQHOI_RETURN_IF_ERROR((ref::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
@@ -123,8 +123,13 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
 }
 
 Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
-  if (a.probs == DType::kInt16) return RunAttentionHeads<int16_t>(p, a, arena, valid);
-  return RunAttentionHeads<uint8_t>(p, a, arena, valid);
+  const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
+  if (wide_scores) {
+    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid)
+                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid);
+  }
+  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid)
+                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid);
 }
 
 Status RunConcat(const Plan& p, const ConcatOp& c, uint8_t* arena) {

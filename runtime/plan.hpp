@@ -15,7 +15,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 2;
+inline constexpr uint32_t kPlanVersion = 3;
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
@@ -153,30 +153,31 @@ struct MaskSpec {
 // out_proj: q [Lq, d], k and v [Lk, d] -> output [Lq, d]; heads split d into
 // contiguous d/heads chunks (1/sqrt(d_head) folded into q's scale). Per head,
 // with the kernels of kernels/ref:
-//   scores = MatMulABt(q_h, k_h): int8 [Lq, Lk], `score_scale` = s_q s_k / s_score,
-//            zero point `score_zero_point`;
+//   scores = MatMulABt(q_h, k_h): `scores` dtype int8 or int16 [Lq, Lk],
+//            `score_scale` = s_q s_k / s_score, zero point `score_zero_point`;
 //   probs  = Softmax(scores) over visible keys (`softmax` from
 //            MakeSoftmaxParams(s_score, 1)), `probs` dtype uint8 at 1/256 or
 //            int16 at 1/32768, zero point 0;
 //   out_h  = MatMulAB(probs, v_h) with `output_scale` = s_p s_v / s_out.
 // A query with no visible key has all-zero probabilities, so it outputs the
 // output zero point (real 0). `scratch` (uint8 arena tensor) holds one head's
-// scores and probs: AttentionScratchBytes(Lq, Lk, probs) bytes.
+// scores and probs: AttentionScratchBytes(Lq, Lk, scores, probs) bytes.
 struct AttentionOp {
   int16_t q = kNoTensor, k = kNoTensor, v = kNoTensor, output = kNoTensor, scratch = kNoTensor;
   int32_t heads = 1;
   MaskSpec mask;
   Requantizer score_scale;
   int32_t score_zero_point = 0;
+  DType scores = DType::kInt8;      // kInt8 or kInt16
   Requantizer softmax_logit_scale;  // ref::SoftmaxParams::logit_scale
   DType probs = DType::kUInt8;      // kUInt8 or kInt16
   Requantizer output_scale;
 };
 
-constexpr int64_t AttentionScratchBytes(int32_t queries, int32_t keys, DType probs) {
-  const int64_t scores = int64_t{queries} * keys;
-  const int64_t aligned = (scores + 1) / 2 * 2;  // int16 probabilities start 2-byte aligned
-  return aligned + scores * DTypeBytes(probs);
+constexpr int64_t AttentionScratchBytes(int32_t queries, int32_t keys, DType scores, DType probs) {
+  const int64_t count = int64_t{queries} * keys;
+  const int64_t aligned = (count * DTypeBytes(scores) + 1) / 2 * 2;  // int16 probabilities start 2-byte aligned
+  return aligned + count * DTypeBytes(probs);
 }
 
 // Flat concatenation of up to 4 int8 inputs into `output` (concatenating

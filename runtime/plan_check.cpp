@@ -149,7 +149,9 @@ Status CheckAttention(const Plan& p, const AttentionOp& a) {
   if (Rows(o) != Rows(q)) return Invalid("attention: output rows != q rows", Rows(q), Rows(o));
   if (a.heads < 1 || d % a.heads != 0) return Invalid("attention: heads must divide d", d, a.heads);
   if (a.probs != DType::kUInt8 && a.probs != DType::kInt16) return Invalid("attention: probs must be uint8 or int16");
-  const int64_t need = AttentionScratchBytes(static_cast<int32_t>(Rows(q)), static_cast<int32_t>(Rows(k)), a.probs);
+  if (a.scores != DType::kInt8 && a.scores != DType::kInt16) return Invalid("attention: scores must be int8 or int16");
+  const int64_t need =
+      AttentionScratchBytes(static_cast<int32_t>(Rows(q)), static_cast<int32_t>(Rows(k)), a.scores, a.probs);
   if (T(p, a.scratch).bytes < need) return Invalid("attention: scratch too small", need, T(p, a.scratch).bytes);
   if (T(p, a.scratch).offset % 2 != 0) return Invalid("attention: scratch not 2-byte aligned");
   if (a.mask.kind > MaskKind::kSegmentPadding) return Invalid("attention: mask kind unknown");

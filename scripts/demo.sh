@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The main job: installs what the build needs, configures, builds everything
-# (codegen, the edge and paper packages, tools) and streams the committed edge
-# fixture clip through the int8 runtime, printing per-frame predictions and
-# latency, and writes overlay PNGs to build/release/demo_overlay. Extra
-# arguments go to sqhoi-demo (e.g. --synthetic, --case 1).
+# (codegen, the packages, tools) and streams a sqhoi-synth test clip frame by
+# frame through the trained int8 edge model (edge_trained), printing per-frame
+# predictions and latency, and writes overlay PNGs (predicted superquadric and
+# hands, predicted vs true action), strip.png and latency.png to
+# build/release/demo_overlay. Extra arguments go to sqhoi-demo
+# (e.g. --action 5, --seed 42, --video FILE, --clip FILE, --model edge).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release
 cmake --build --preset release
-build/release/tools/sqhoi-demo --model edge --overlay build/release/demo_overlay "$@"
+build/release/tools/sqhoi-demo --overlay build/release/demo_overlay "$@"

@@ -31,6 +31,9 @@ set(SQHOI_TOOL_MODELS)
 if(TARGET sqhoi_model_edge)
   list(APPEND SQHOI_TOOL_MODELS "edge|sqhoi_model_edge|${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors|${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json|${PROJECT_SOURCE_DIR}/tests/fixtures/edge/golden.safetensors")
 endif()
+if(TARGET sqhoi_model_edge_trained)
+  list(APPEND SQHOI_TOOL_MODELS "edge_trained|sqhoi_model_edge_trained|${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors|${PROJECT_SOURCE_DIR}/models/trained/edge/config.json|")
+endif()
 if(TARGET sqhoi_model_paper)
   list(APPEND SQHOI_TOOL_MODELS "paper|sqhoi_model_paper|${CMAKE_BINARY_DIR}/models/paper_checkpoint/model.safetensors|${CMAKE_BINARY_DIR}/models/paper_checkpoint/config.json|")
 endif()
@@ -79,15 +82,18 @@ std::string LinkedModelNames() {
 
 add_library(sqhoi_tools_common STATIC common/clips.cpp ${registry_cpp} parity/parity.cpp)
 target_include_directories(sqhoi_tools_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sqhoi_tools_common PUBLIC sqhoi_codegen_lib sqhoi_runtime ${registry_targets})
+target_link_libraries(sqhoi_tools_common PUBLIC sqhoi_codegen_lib sqhoi_runtime sqhoi_synth nlohmann_json::nlohmann_json
+                      ${registry_targets})
 sqhoi_desktop_target(sqhoi_tools_common)
 
 add_executable(sqhoi-parity parity/main.cpp)
 target_link_libraries(sqhoi-parity PRIVATE sqhoi_tools_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 sqhoi_desktop_target(sqhoi-parity)
 
+# The demo reads any video (--video): OpenCV videoio.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 add_executable(sqhoi-demo demo/main.cpp)
-target_link_libraries(sqhoi-demo PRIVATE sqhoi_tools_common sqhoi_geometry_overlay CLI11::CLI11)
+target_link_libraries(sqhoi-demo PRIVATE sqhoi_tools_common sqhoi_geometry_overlay CLI11::CLI11 ${OpenCV_LIBS})
 sqhoi_desktop_target(sqhoi-demo)
 
 # sqhoi-kernels-bench: ResNet-18 convs per kernel variant, GMAC/s and fraction of the VNNI peak.

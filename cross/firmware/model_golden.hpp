@@ -10,6 +10,6 @@
 
 namespace sqhoi::firmware {
 
-inline constexpr uint32_t kModelGoldenChecksum = 0x80f0747du;
+inline constexpr uint32_t kModelGoldenChecksum = 0x26b6e610u;
 
 }  // namespace sqhoi::firmware

@@ -10,6 +10,25 @@ if(TARGET sqhoi_model_edge)
            --min-top1-agreement 0.66 --max-theta-error 0.5 --max-joint-error-mm 20)
   set_tests_properties(parity_edge PROPERTIES LABELS "models;parity" TIMEOUT 600)
 endif()
+if(TARGET sqhoi_model_edge_trained)
+  sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)
+  target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Task-level parity of the trained package on the first 36 S0 test clips (one per
+  # action), rendered in memory. Regression guards at the measured quality of the
+  # current int8 lowering (docs/parity.md, "Task-level parity"), NOT issue 8's targets
+  # (agreement >= 99%, action drop <= 0.5 points, MEPE +0.5 mm), which it misses.
+  add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 36
+           --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
+           --min-top1-agreement 0.6 --max-action-top1-drop 10 --max-mepe-increase-mm 5)
+  set_tests_properties(parity_edge_trained PROPERTIES LABELS "models;parity" TIMEOUT 600)
+  # The main job end to end on a few frames: overlays, strip and latency plot written.
+  set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_smoke)
+  add_test(NAME demo_edge_trained COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:sqhoi-demo> -DDIR=${demo_dir}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_smoke.cmake)
+  set_tests_properties(demo_edge_trained PROPERTIES LABELS "models;demo" TIMEOUT 300)
+  add_test(NAME demo_rejects_missing_video COMMAND sqhoi-demo --video ${CMAKE_CURRENT_BINARY_DIR}/no_such_video.mp4)
+  set_tests_properties(demo_rejects_missing_video PROPERTIES LABELS "models;demo" WILL_FAIL TRUE)
+endif()
 if(TARGET sqhoi_model_paper)
   sqhoi_add_test(test_paper_package SOURCES test_paper_package.cpp LIBS sqhoi_tools_common sqhoi_model_paper LABELS models)
 endif()

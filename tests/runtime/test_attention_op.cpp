@@ -30,7 +30,7 @@ struct AttentionCase {
   Op run{OpKind::kAttention, 0, 0};
 
   explicit AttentionCase(MaskSpec mask) {
-    const int64_t scratch = AttentionScratchBytes(kLq, kLk, DType::kUInt8);
+    const int64_t scratch = AttentionScratchBytes(kLq, kLk, DType::kInt8, DType::kUInt8);
     tensors[0] = {0, Region::kArena, DType::kInt8, 0, kLq * kD, MakeShape(kLq, kD), {kInScale, 3}};
     tensors[1] = {0, Region::kArena, DType::kInt8, 64, kLk * kD, MakeShape(kLk, kD), {kInScale, -5}};
     tensors[2] = {0, Region::kArena, DType::kInt8, 128, kLk * kD, MakeShape(kLk, kD), {kInScale, 2}};

@@ -1,10 +1,15 @@
 #include "tools/common/clips.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 
 #include "codegen/safetensors.hpp"
+#include "tools/synth/synth.hpp"
 
 namespace sqhoi::tools {
 
@@ -29,6 +34,113 @@ std::vector<Clip> LoadFixtureClips(const std::string& path, int32_t frames, int3
     clips.push_back(std::move(c));
   }
   if (clips.empty()) throw std::runtime_error(path + ": no case0.input.clip in the fixture");
+  return clips;
+}
+
+namespace {
+
+std::string FileStem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+const codegen::StTensor& NeedTensor(const codegen::Safetensors& st, const std::string& path, const std::string& name,
+                                    codegen::StDType dtype, const std::vector<int64_t>& shape) {
+  if (!st.has(name)) throw std::runtime_error(path + ": no tensor '" + name + "'");
+  const codegen::StTensor& t = st.at(name);
+  if (t.dtype != dtype || t.shape != shape) {
+    std::string message = path + ": '" + name + "' must have shape [";
+    for (size_t i = 0; i < shape.size(); ++i) {
+      if (i > 0) message += ',';
+      message += std::to_string(shape[i]);
+    }
+    message += "] and its documented dtype";
+    throw std::runtime_error(message);
+  }
+  return t;
+}
+
+// A sqhoi-synth clip file: unprefixed input.* and label.* (docs/synthetic.md).
+Clip ClipFromSynthFile(const codegen::Safetensors& st, const std::string& path, int32_t frames, int32_t height,
+                       int32_t width) {
+  using codegen::StDType;
+  Clip c;
+  c.name = FileStem(path);
+  c.frames = frames, c.height = height, c.width = width;
+  c.pixels = NeedTensor(st, path, "input.clip", StDType::kU8, {frames, height, width, 3}).u8;
+  const int32_t valid = NeedTensor(st, path, "input.valid", StDType::kI32, {1}).i32[0];
+  if (valid < 1 || valid > frames) throw std::runtime_error(path + ": input.valid outside 1.." + std::to_string(frames));
+  c.valid = valid;
+  if (!st.has("label.action")) return c;
+  ClipLabels l;
+  l.verb = NeedTensor(st, path, "label.verb", StDType::kI32, {1}).i32[0];
+  l.noun = NeedTensor(st, path, "label.noun", StDType::kI32, {1}).i32[0];
+  l.action = NeedTensor(st, path, "label.action", StDType::kI32, {1}).i32[0];
+  const auto& theta = NeedTensor(st, path, "label.theta", StDType::kF32, {11}).f32;
+  std::copy(theta.begin(), theta.end(), l.theta.begin());
+  const auto& camera = NeedTensor(st, path, "label.camera", StDType::kF32, {4}).f32;
+  std::copy(camera.begin(), camera.end(), l.camera.begin());
+  l.joints = NeedTensor(st, path, "label.joints", StDType::kF32, {frames, 2, 21, 3}).f32;
+  c.labels = std::move(l);
+  return c;
+}
+
+}  // namespace
+
+std::vector<Clip> LoadClipFile(const std::string& path, int32_t frames, int32_t height, int32_t width) {
+  const codegen::Safetensors st = codegen::LoadSafetensors(path);
+  if (st.has("input.clip")) return {ClipFromSynthFile(st, path, frames, height, width)};
+  return LoadFixtureClips(path, frames, height, width);
+}
+
+std::vector<Clip> LoadDatasetSplit(const std::string& dir, const std::string& split, const std::string& subset,
+                                   int32_t limit, int32_t frames, int32_t height, int32_t width) {
+  if (subset != "train" && subset != "test")
+    throw std::runtime_error("dataset subset '" + subset + "' must be train or test");
+  const std::string manifest = (std::filesystem::path(dir) / "splits" / (split + ".json")).string();
+  std::ifstream in(manifest);
+  if (!in) throw std::runtime_error("dataset: cannot open split manifest " + manifest);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(manifest + " is not valid JSON: " + e.what());
+  }
+  if (!j.contains(subset) || !j[subset].is_array()) throw std::runtime_error(manifest + ": no '" + subset + "' list");
+  std::vector<Clip> clips;
+  for (const auto& f : j[subset]) {
+    if (limit > 0 && static_cast<int32_t>(clips.size()) >= limit) break;
+    const std::string path = (std::filesystem::path(dir) / f.get<std::string>()).string();
+    const codegen::Safetensors st = codegen::LoadSafetensors(path);
+    clips.push_back(ClipFromSynthFile(st, path, frames, height, width));
+    if (!clips.back().labels) throw std::runtime_error(path + ": a dataset clip without label.* tensors");
+  }
+  if (clips.empty()) throw std::runtime_error(manifest + ": the '" + subset + "' list is empty");
+  return clips;
+}
+
+std::vector<Clip> RenderSynthTestClips(const SynthDatasetSpec& spec, int32_t count) {
+  const synth::SynthConfig config = synth::LoadSynthConfig(spec.config);
+  const std::vector<synth::DatasetEntry> plan =
+      synth::PlanDataset(config, spec.seed, spec.train_per_action, spec.test_per_action);
+  std::vector<Clip> clips;
+  for (const synth::DatasetEntry& e : plan) {
+    if (static_cast<int32_t>(clips.size()) >= count) break;
+    if (!e.test) continue;
+    const synth::Clip s = synth::GenerateClip(config, e.seed, e.action);
+    Clip c;
+    c.name = FileStem(e.file);
+    c.frames = c.valid = s.frames;
+    c.height = c.width = s.size;
+    c.pixels = s.rgb;
+    ClipLabels l;
+    l.verb = s.info.verb, l.noun = s.info.noun, l.action = s.info.action;
+    std::copy_n(s.info.theta, 11, l.theta.begin());
+    std::copy_n(s.info.camera, 4, l.camera.begin());
+    for (const synth::FrameLabels& f : s.labels) l.joints.insert(l.joints.end(), &f.joints[0][0][0], &f.joints[0][0][0] + 2 * 21 * 3);
+    c.labels = std::move(l);
+    clips.push_back(std::move(c));
+  }
+  if (static_cast<int32_t>(clips.size()) < count)
+    throw std::runtime_error("synth dataset has " + std::to_string(clips.size()) + " test clips, " +
+                             std::to_string(count) + " asked for");
   return clips;
 }
 

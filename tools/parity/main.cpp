@@ -23,6 +23,7 @@ constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
 struct Thresholds {
   double min_tensor_sqnr_db = kNone, min_tensor_cosine = kNone, min_logit_cosine = kNone;
   double min_top1_agreement = kNone, max_theta_error = kNone, max_joint_error_mm = kNone;
+  double max_action_top1_drop = kNone, max_mepe_increase_mm = kNone;
 };
 
 nlohmann::ordered_json TensorJson(const std::string& name, const char* plan, const TensorStats& s) {
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
   CLI::App app{"sqhoi-parity: float reference vs int8 runtime, per tensor and end to end"};
   std::string model = "edge", checkpoint, config, json_path;
   std::vector<std::string> clip_files;
+  std::string dataset, split = "S0", subset = "test";
+  int dataset_limit = 0, synth_test = 0;
+  sqhoi::tools::SynthDatasetSpec synth_spec;
   int synthetic = 0, synthetic_valid = 0;
   uint32_t seed = 1;
   int show = 12;
@@ -54,7 +58,18 @@ int main(int argc, char** argv) {
   app.add_option("--model", model, "linked model package (" + sqhoi::tools::LinkedModelNames() + ")");
   app.add_option("--checkpoint", checkpoint, "float checkpoint (default: the package's)");
   app.add_option("--config", config, "config.json (default: the package's)");
-  app.add_option("--clips", clip_files, "golden fixture files whose case{k}.input.clip / input.valid are clips");
+  app.add_option("--clips", clip_files,
+                 "clip files: golden fixtures (case{k}.input.clip) or sqhoi-synth clips (input.clip + label.*)");
+  app.add_option("--dataset", dataset, "sqhoi-synth dataset directory: compare on a split's clips, with task metrics");
+  app.add_option("--split", split, "split of --dataset (S0, S1, S2)");
+  app.add_option("--subset", subset, "train or test clips of the split")->check(CLI::IsMember({"train", "test"}));
+  app.add_option("--limit", dataset_limit, "first N clips of the split (0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--synth-test", synth_test,
+                 "render the first N test clips of the training dataset in memory (the files of "
+                 "models/train_edge.sh, without writing them)")->check(CLI::NonNegativeNumber);
+  app.add_option("--synth-seed", synth_spec.seed, "dataset seed of --synth-test");
+  app.add_option("--synth-train-per-action", synth_spec.train_per_action, "dataset layout of --synth-test");
+  app.add_option("--synth-test-per-action", synth_spec.test_per_action, "dataset layout of --synth-test");
   app.add_option("--synthetic", synthetic, "number of seeded synthetic clips (valid = T, T/3, 1, ...)");
   app.add_option("--seed", seed, "first synthetic seed");
   app.add_option("--synthetic-valid", synthetic_valid, "present frames of every synthetic clip (default: cycle T, T/3, 1)");
@@ -66,6 +81,10 @@ int main(int argc, char** argv) {
   app.add_option("--min-top1-agreement", t.min_top1_agreement, "fraction of clips whose argmax agrees, each head");
   app.add_option("--max-theta-error", t.max_theta_error, "max |theta_float - theta_int8| over parameters and clips");
   app.add_option("--max-joint-error-mm", t.max_joint_error_mm, "mean keypoint distance (mm) over present frames");
+  app.add_option("--max-action-top1-drop", t.max_action_top1_drop,
+                 "labelled clips: float action top-1 minus int8 action top-1, in points (%)");
+  app.add_option("--max-mepe-increase-mm", t.max_mepe_increase_mm,
+                 "labelled clips: int8 MEPE minus float MEPE against the labels (mm)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -84,10 +103,23 @@ int main(int argc, char** argv) {
     const sqhoi::ModelConfig& mc = plan.config;
     std::vector<sqhoi::tools::Clip> clips;
     for (const std::string& f : clip_files) {
-      auto loaded = sqhoi::tools::LoadFixtureClips(f, mc.frames, mc.image_height, mc.image_width);
+      auto loaded = sqhoi::tools::LoadClipFile(f, mc.frames, mc.image_height, mc.image_width);
       clips.insert(clips.end(), loaded.begin(), loaded.end());
     }
-    if (clip_files.empty() && synthetic == 0) synthetic = 2;
+    if (!dataset.empty()) {
+      std::fprintf(stderr, "sqhoi-parity: loading %s %s/%s\n", dataset.c_str(), split.c_str(), subset.c_str());
+      auto loaded = sqhoi::tools::LoadDatasetSplit(dataset, split, subset, dataset_limit, mc.frames, mc.image_height,
+                                                   mc.image_width);
+      clips.insert(clips.end(), loaded.begin(), loaded.end());
+    }
+    if (synth_test > 0) {
+      synth_spec.config = config;
+      std::fprintf(stderr, "sqhoi-parity: rendering %d test clips (dataset seed %llu)\n", synth_test,
+                   static_cast<unsigned long long>(synth_spec.seed));
+      auto rendered = sqhoi::tools::RenderSynthTestClips(synth_spec, synth_test);
+      clips.insert(clips.end(), rendered.begin(), rendered.end());
+    }
+    if (clips.empty() && synthetic == 0) synthetic = 2;
     const int32_t valid_cycle[3] = {mc.frames, std::max(1, mc.frames / 3), 1};
     for (int i = 0; i < synthetic; ++i)
       clips.push_back(sqhoi::tools::SyntheticClip(seed + static_cast<uint32_t>(i), mc.frames, mc.image_height,
@@ -122,6 +154,23 @@ int main(int argc, char** argv) {
     }
     std::printf("\njoints: mean %.3f mm, max %.3f mm over %lld keypoints\n", e.joint_error_mm_mean,
                 e.joint_error_mm_max, static_cast<long long>(e.joints_compared));
+    const sqhoi::tools::TaskMetrics& task = r.task;
+    const auto pct = [&](int32_t n) { return task.clips ? 100.0 * n / task.clips : 0.0; };
+    if (task.clips > 0) {
+      std::printf("\ntask metrics on %d labelled clips       float      int8     int8-float\n", task.clips);
+      for (int h = 0; h < 3; ++h)
+        std::printf("  %-6s top-1 (%%)                  %8.2f  %8.2f  %+9.2f\n", heads[h],
+                    pct(task.float_ref.top1_correct[h]), pct(task.int8.top1_correct[h]),
+                    pct(task.int8.top1_correct[h]) - pct(task.float_ref.top1_correct[h]));
+      std::printf("  MEPE (mm)                        %8.2f  %8.2f  %+9.2f\n", task.float_ref.mepe_mm,
+                  task.int8.mepe_mm, task.int8.mepe_mm - task.float_ref.mepe_mm);
+      std::printf("  theta L1                         %8.4f  %8.4f  %+9.4f\n", task.float_ref.theta_l1,
+                  task.int8.theta_l1, task.int8.theta_l1 - task.float_ref.theta_l1);
+      std::printf("  object Chamfer to label (mm)     %8.2f  %8.2f  %+9.2f\n", task.float_ref.chamfer_mm,
+                  task.int8.chamfer_mm, task.int8.chamfer_mm - task.float_ref.chamfer_mm);
+      std::printf("  Chamfer float vs int8 (mm) %.3f; all three heads agree on %d/%d clips (%.2f%%)\n",
+                  task.chamfer_float_int8_mm, task.all_heads_agree, task.clips, pct(task.all_heads_agree));
+    }
 
     std::vector<std::string> failures;
     for (const auto& row : rows) {
@@ -138,6 +187,13 @@ int main(int argc, char** argv) {
     CheckMin("top-1 agreement", top1_min, t.min_top1_agreement, &failures);
     CheckMax("theta error", theta_max, t.max_theta_error, &failures);
     CheckMax("joint error mm", e.joint_error_mm_mean, t.max_joint_error_mm, &failures);
+    if (task.clips == 0 && (!std::isnan(t.max_action_top1_drop) || !std::isnan(t.max_mepe_increase_mm)))
+      failures.push_back("task thresholds given but no labelled clips (--dataset, --synth-test or synth clip files)");
+    if (task.clips > 0) {
+      CheckMax("action top-1 drop (points)", pct(task.float_ref.top1_correct[0]) - pct(task.int8.top1_correct[0]),
+               t.max_action_top1_drop, &failures);
+      CheckMax("MEPE increase mm", task.int8.mepe_mm - task.float_ref.mepe_mm, t.max_mepe_increase_mm, &failures);
+    }
 
     if (!json_path.empty()) {
       nlohmann::ordered_json j;
@@ -161,6 +217,20 @@ int main(int argc, char** argv) {
       ee["joint_error_mm_mean"] = e.joint_error_mm_mean;
       ee["joint_error_mm_max"] = e.joint_error_mm_max;
       ee["joints_compared"] = e.joints_compared;
+      if (task.clips > 0) {
+        auto& tj = j["task"];
+        tj["clips"] = task.clips;
+        for (const auto& [side_name, side] : {std::pair<const char*, const sqhoi::tools::TaskSide*>{"float", &task.float_ref},
+                                              {"int8", &task.int8}}) {
+          auto& sj = tj[side_name];
+          for (int h = 0; h < 3; ++h) sj[std::string(heads[h]) + "_top1"] = pct(side->top1_correct[h]) / 100.0;
+          sj["mepe_mm"] = side->mepe_mm;
+          sj["theta_l1"] = side->theta_l1;
+          sj["chamfer_mm"] = side->chamfer_mm;
+        }
+        tj["chamfer_float_int8_mm"] = task.chamfer_float_int8_mm;
+        tj["all_heads_agreement"] = pct(task.all_heads_agree) / 100.0;
+      }
       j["failures"] = failures;
       j["pass"] = failures.empty();
       // Written whole or not at all: a temporary file renamed into place.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #include "codegen/float_executor.hpp"
 #include "runtime/dispatch.hpp"
 #include "runtime/geometry/hand_model.hpp"
+#include "runtime/geometry/mesh.hpp"
 #include "runtime/postprocess.hpp"
 #include "runtime/runtime.hpp"
 
@@ -101,7 +103,53 @@ void Check(const Status& s, const std::string& where) {
                              std::to_string(s.found) + ")");
 }
 
+// About kTarget equal-distance surface points of a decoded theta (camera frame, mm).
+std::vector<geometry::Vec3> SurfacePointsMm(const float theta[kThetaSize]) {
+  constexpr int kTarget = 1200;
+  geometry::Superquadric sq;
+  Check(geometry::superquadric_from_theta(theta, &sq), "parity: chamfer theta");
+  const geometry::Vec3 s = sq.scale;
+  const float box_area = 8.0f * (s.x * s.y + s.y * s.z + s.z * s.x);  // bounding box of the object frame
+  float step = std::sqrt(box_area / kTarget);
+  std::vector<geometry::Vec3> points(4 * kTarget);
+  for (;;) {
+    int count = 0;
+    const Status st = geometry::sample_surface_equal_distance(sq, step, points.data(), static_cast<int>(points.size()), &count);
+    if (st.ok()) {
+      points.resize(static_cast<size_t>(count));
+      break;
+    }
+    if (st.code != StatusCode::kBufferTooSmall) Check(st, "parity: chamfer sampling");
+    step *= 1.5f;
+  }
+  for (geometry::Vec3& p : points) p = {1000.0f * p.x, 1000.0f * p.y, 1000.0f * p.z};
+  return points;
+}
+
+double MeanNearest(const std::vector<geometry::Vec3>& from, const std::vector<geometry::Vec3>& to) {
+  double sum = 0;
+  for (const geometry::Vec3& p : from) {
+    float best = std::numeric_limits<float>::infinity();
+    for (const geometry::Vec3& q : to) {
+      const float dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
+      best = std::min(best, dx * dx + dy * dy + dz * dz);
+    }
+    sum += std::sqrt(double{best});
+  }
+  return from.empty() ? 0.0 : sum / static_cast<double>(from.size());
+}
+
+double JointDistanceMm(const float* a, const float* b) {
+  const double dx = double{a[0]} - b[0], dy = double{a[1]} - b[1], dz = double{a[2]} - b[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 }  // namespace
+
+double ChamferMm(const float theta_a[11], const float theta_b[11]) {
+  const std::vector<geometry::Vec3> a = SurfacePointsMm(theta_a), b = SurfacePointsMm(theta_b);
+  return 0.5 * (MeanNearest(a, b) + MeanNearest(b, a));
+}
 
 ParityReport RunParity(const std::string& model, const codegen::Graph& graph, const Plan& plan,
                        const std::vector<Clip>& clips) {
@@ -124,7 +172,10 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
   std::vector<float> joints(static_cast<size_t>(c.frames) * kJointFloats);
   std::set<std::string> unmatched;
   EndToEnd& e = report.e2e;
+  TaskMetrics& task = report.task;
   double joint_error_sum = 0;
+  double label_joint_sum[2] = {0, 0};  // float, int8
+  int64_t label_joints = 0;
 
   for (const Clip& clip : clips) {
     if (clip.height != c.image_height || clip.width != c.image_width || clip.frames != c.frames)
@@ -172,6 +223,29 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       e.theta_abs_error_max[i] = std::max(e.theta_abs_error_max[i], err);
       e.theta_abs_error_mean[i] += err;
     }
+    const ClipLabels* labels = clip.labels ? &*clip.labels : nullptr;
+    if (labels != nullptr) {
+      const std::array<int32_t, 3> truth = {labels->action, labels->verb, labels->noun};
+      bool agree = true;
+      for (int h = 0; h < 3; ++h) {
+        const int32_t f_top = ArgMaxOf(Need(temporal, heads[h]));
+        task.float_ref.top1_correct[h] += f_top == truth[h] ? 1 : 0;
+        task.int8.top1_correct[h] += q_top[h] == truth[h] ? 1 : 0;
+        agree = agree && f_top == q_top[h];
+      }
+      task.all_heads_agree += agree ? 1 : 0;
+      double l1_f = 0, l1_q = 0;
+      for (int i = 0; i < kThetaSize; ++i) {
+        l1_f += std::fabs(double{theta[static_cast<size_t>(i)]} - labels->theta[static_cast<size_t>(i)]);
+        l1_q += std::fabs(double{r.theta[i]} - labels->theta[static_cast<size_t>(i)]);
+      }
+      task.float_ref.theta_l1 += l1_f / kThetaSize;
+      task.int8.theta_l1 += l1_q / kThetaSize;
+      task.float_ref.chamfer_mm += ChamferMm(theta.data(), labels->theta.data());
+      task.int8.chamfer_mm += ChamferMm(r.theta, labels->theta.data());
+      task.chamfer_float_int8_mm += ChamferMm(theta.data(), r.theta);
+      ++task.clips;
+    }
     const std::vector<float>& fhand = Need(temporal, "hand_params");
     for (int32_t f = 0; f < clip.valid; ++f) {
       float params[2][geometry::kHandParams];
@@ -187,6 +261,12 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
         joint_error_sum += dist;
         e.joint_error_mm_max = std::max(e.joint_error_mm_max, dist);
         ++e.joints_compared;
+        if (labels != nullptr) {
+          const float* truth = labels->joints.data() + static_cast<size_t>(f) * kJointFloats + 3 * k;
+          label_joint_sum[0] += JointDistanceMm(a, truth);
+          label_joint_sum[1] += JointDistanceMm(qj + 3 * k, truth);
+          ++label_joints;
+        }
       }
     }
     ++e.clips;
@@ -196,6 +276,17 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
     for (int i = 0; i < kThetaSize; ++i) e.theta_abs_error_mean[i] /= e.clips;
   }
   if (e.joints_compared > 0) e.joint_error_mm_mean = joint_error_sum / static_cast<double>(e.joints_compared);
+  if (task.clips > 0) {
+    for (TaskSide* side : {&task.float_ref, &task.int8}) {
+      side->theta_l1 /= task.clips;
+      side->chamfer_mm /= task.clips;
+    }
+    task.chamfer_float_int8_mm /= task.clips;
+  }
+  if (label_joints > 0) {
+    task.float_ref.mepe_mm = label_joint_sum[0] / static_cast<double>(label_joints);
+    task.int8.mepe_mm = label_joint_sum[1] / static_cast<double>(label_joints);
+  }
   report.unmatched.assign(unmatched.begin(), unmatched.end());
   return report;
 }

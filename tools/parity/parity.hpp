@@ -37,6 +37,20 @@ struct EndToEnd {
   int64_t joints_compared = 0;  // keypoints over present frames
 };
 
+// Against the ground truth of labelled clips (sqhoi-synth): float and int8 side by side.
+struct TaskSide {
+  std::array<int32_t, 3> top1_correct{0, 0, 0};  // action, verb, noun
+  double mepe_mm = 0;           // mean joint distance to the labels, all frames, both hands
+  double theta_l1 = 0;          // mean |theta - label| over the 11 parameters and clips
+  double chamfer_mm = 0;        // mean symmetric Chamfer distance of the object surface to the label's
+};
+struct TaskMetrics {
+  int32_t clips = 0;            // labelled clips
+  TaskSide float_ref, int8;
+  double chamfer_float_int8_mm = 0;  // between the float and the int8 object surfaces
+  int32_t all_heads_agree = 0;  // clips whose action, verb and noun argmax all agree
+};
+
 struct ParityReport {
   std::string model;
   std::vector<std::string> clip_names;
@@ -44,7 +58,12 @@ struct ParityReport {
   std::map<std::string, TensorStats> clip_tensors;   // temporal modules, per clip
   std::vector<std::string> unmatched;                // int8 op outputs without a float tap
   EndToEnd e2e;
+  TaskMetrics task;
 };
+
+// Symmetric Chamfer distance (mm): mean over both point sets of the distance to
+// the nearest point of the other, surfaces sampled at equal distance.
+double ChamferMm(const float theta_a[11], const float theta_b[11]);
 
 // Runs every clip through the float graph and the int8 plan.
 ParityReport RunParity(const std::string& model, const codegen::Graph& graph, const Plan& plan,

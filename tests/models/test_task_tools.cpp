@@ -1,0 +1,104 @@
+// Desktop helpers behind task-level parity and the demo: sqhoi-synth clips
+// through the file, dataset-split and in-memory paths agree (pixels and
+// labels), bad files are rejected by name, and the object Chamfer distance
+// has the value geometry says it must.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "codegen/safetensors.hpp"
+#include "tools/common/clips.hpp"
+#include "tools/parity/parity.hpp"
+#include "tools/synth/synth.hpp"
+
+namespace sqhoi::tools {
+namespace {
+
+const std::string kConfig = std::string(SQHOI_SOURCE_DIR) + "/models/trained/edge/config.json";
+
+std::filesystem::path TempDir(const char* name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(SynthClips, FileAndInMemoryRenderingAgree) {
+  SynthDatasetSpec spec;
+  spec.config = kConfig;
+  spec.train_per_action = 2;
+  spec.test_per_action = 1;
+  const std::vector<Clip> rendered = RenderSynthTestClips(spec, 2);
+  ASSERT_EQ(rendered.size(), 2u);
+  // The first test clip is dataset index 2 * actions (action 0), the second action 1.
+  const synth::SynthConfig config = synth::LoadSynthConfig(kConfig);
+  const int actions = static_cast<int>(config.actions.size());
+  EXPECT_EQ(rendered[0].labels->action, 0);
+  EXPECT_EQ(rendered[1].labels->action, 1);
+  const synth::Clip direct = synth::GenerateClip(config, synth::ClipSeed(1, 2 * actions + 1), 1);
+  const auto dir = TempDir("sqhoi_task_tools_clip");
+  const std::string path = (dir / "clip.safetensors").string();
+  synth::WriteClip(direct, synth::ClipSeed(1, 2 * actions + 1), path);
+  const std::vector<Clip> loaded = LoadClipFile(path, direct.frames, direct.size, direct.size);
+  ASSERT_EQ(loaded.size(), 1u);
+  ASSERT_TRUE(loaded[0].labels.has_value());
+  EXPECT_EQ(loaded[0].pixels, rendered[1].pixels);
+  EXPECT_EQ(loaded[0].labels->joints, rendered[1].labels->joints);
+  EXPECT_EQ(loaded[0].labels->theta, rendered[1].labels->theta);
+  EXPECT_EQ(loaded[0].labels->verb, config.actions[1][0]);
+  EXPECT_EQ(loaded[0].labels->noun, config.actions[1][1]);
+  EXPECT_EQ(loaded[0].valid, direct.frames);
+  // A clip of another size is rejected naming the file and tensor.
+  try {
+    LoadClipFile(path, direct.frames, direct.size * 2, direct.size * 2);
+    FAIL() << "a clip of the wrong size was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("input.clip"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(SynthClips, DatasetSplitErrorsNameTheProblem) {
+  const auto dir = TempDir("sqhoi_task_tools_split");
+  EXPECT_THROW(LoadDatasetSplit(dir.string(), "S0", "test", 0, 16, 96, 96), std::runtime_error);  // no manifest
+  std::filesystem::create_directories(dir / "splits");
+  std::ofstream(dir / "splits" / "S0.json") << R"({"train": [], "test": ["clips/missing.safetensors"]})";
+  try {
+    LoadDatasetSplit(dir.string(), "S0", "test", 0, 16, 96, 96);
+    FAIL() << "a missing clip file was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.safetensors"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadDatasetSplit(dir.string(), "S0", "train", 0, 16, 96, 96), std::runtime_error);  // empty list
+  EXPECT_THROW(LoadDatasetSplit(dir.string(), "S0", "validation", 0, 16, 96, 96), std::runtime_error);
+}
+
+// theta: e1 e2 ax ay az ez ey ex tx ty tz (metres, radians).
+std::array<float, 11> Sphere(float radius_m, float tz) { return {1, 1, radius_m, radius_m, radius_m, 0, 0, 0, 0, 0, tz}; }
+
+TEST(Chamfer, IsZeroForOneShapeAndTheRadiusGapForConcentricSpheres) {
+  const auto a = Sphere(0.05f, 0.4f), b = Sphere(0.06f, 0.4f);
+  EXPECT_EQ(ChamferMm(a.data(), a.data()), 0.0);
+  // Every point of one sphere is 10 mm (radially) from the other; the discrete
+  // sampling (~1200 points) can only add a little.
+  const double d = ChamferMm(a.data(), b.data());
+  EXPECT_GE(d, 10.0 - 1e-3);
+  EXPECT_LE(d, 10.5);
+  EXPECT_DOUBLE_EQ(d, ChamferMm(b.data(), a.data()));  // symmetric
+  // A translation by 20 mm along the axis of a sphere: between 0 and 20 mm.
+  const auto c = Sphere(0.05f, 0.42f);
+  const double t = ChamferMm(a.data(), c.data());
+  EXPECT_GT(t, 5.0);
+  EXPECT_LT(t, 20.0);
+}
+
+TEST(Chamfer, RejectsAThetaThatIsNoSuperquadric) {
+  auto bad = Sphere(0.05f, 0.4f);
+  bad[2] = -1.0f;
+  EXPECT_THROW(ChamferMm(bad.data(), bad.data()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace sqhoi::tools
