@@ -56,6 +56,11 @@ if(SQHOI_TESTS)
   add_subdirectory(tests)
 endif()
 
+# sqhoi-bench (tools/bench/sqhoi_bench): desktop and aarch64 alike (not bare metal), wherever packages are built.
+if((TARGET sqhoi_model_edge OR TARGET sqhoi_model_paper) AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_subdirectory(tools/bench/sqhoi_bench)
+endif()
+
 # The firmware pipeline is portable code: its host test (checksum golden) is
 # part of the host and aarch64 suites; the ELF itself only for arm-none-eabi.
 add_subdirectory(cross/firmware)

@@ -56,6 +56,7 @@ Status Runtime::CheckImage(const ImageView& image) const {
 
 Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
   for (int32_t i = 0; i < ops.size; ++i) {
+    if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
     SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid));
     if (observer_.after_op != nullptr) observer_.after_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
   }

@@ -51,11 +51,15 @@ struct Result {
   bool has_geometry = false;
 };
 
-// Called after every op with its position in its plan (tools: parity taps,
-// per-layer profile). A plain function pointer: no allocation.
+// Hooks around every op with its plan (tools: parity taps, per-layer
+// profile). Plain function pointers, each optional (nullptr: skipped, one
+// branch per op): no allocation. before_op runs just before the op's kernel,
+// after_op just after it returned Ok (not after a failing op).
 struct OpObserver {
-  void (*after_op)(void* context, const Plan& plan, const Op& op, bool clip_plan, const uint8_t* arena) = nullptr;
+  using Hook = void (*)(void* context, const Plan& plan, const Op& op, bool clip_plan, const uint8_t* arena);
+  Hook after_op = nullptr;
   void* context = nullptr;
+  Hook before_op = nullptr;  // last, so {after_op, context} initializers keep their meaning
 };
 
 class Runtime {

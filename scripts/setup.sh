@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages sqhoi needs to build and test. Idempotent: does
 # nothing (and prints one line) when everything is already installed.
+#   scripts/setup.sh            build and test dependencies
+#   scripts/setup.sh --peers    only the peer libraries of tools/bench/peers.sh
+#                               (oneDNN, OpenCV's Python DNN); never needed to build or test
 set -euo pipefail
 
 packages=(
@@ -12,6 +15,13 @@ packages=(
   crossbuild-essential-arm64 qemu-user qemu-system-arm
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
 )
+
+if [ "${1:-}" = "--peers" ]; then
+  packages=(libdnnl-dev python3-opencv python3-torch python3-numpy g++)
+elif [ $# -gt 0 ]; then
+  echo "setup: unknown argument '$1' (use no argument or --peers)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

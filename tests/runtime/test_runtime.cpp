@@ -208,6 +208,76 @@ TEST(Runtime, BgrAndStridedFramesMatchPackedRgb) {
   EXPECT_EQ(std::memcmp(want, got, sizeof(want)), 0);
 }
 
+// Observer hooks: events recorded in call order.
+struct HookLog {
+  struct Event {
+    bool before;
+    const Op* op;
+    bool clip_plan;
+  };
+  Event events[32];
+  int count = 0;
+  static void Before(void* ctx, const Plan&, const Op& op, bool clip_plan, const uint8_t*) {
+    auto* log = static_cast<HookLog*>(ctx);
+    if (log->count < 32) log->events[log->count] = {true, &op, clip_plan};
+    ++log->count;
+  }
+  static void After(void* ctx, const Plan&, const Op& op, bool clip_plan, const uint8_t*) {
+    auto* log = static_cast<HookLog*>(ctx);
+    if (log->count < 32) log->events[log->count] = {false, &op, clip_plan};
+    ++log->count;
+  }
+};
+
+TEST(Runtime, ObserverBracketsEveryOpInPlanOrder) {
+  Fixture f;
+  ASSERT_TRUE(f.Init().ok());
+  HookLog log;
+  OpObserver observer;
+  observer.before_op = HookLog::Before;
+  observer.after_op = HookLog::After;
+  observer.context = &log;
+  f.rt.set_observer(observer);
+  ASSERT_TRUE(f.Push(3).ok());
+  ASSERT_TRUE(f.rt.infer(&f.result).ok());
+  const Table<Op>& frame = f.tiny.plan.frame_ops;
+  const Table<Op>& clip = f.tiny.plan.clip_ops;
+  ASSERT_EQ(log.count, 2 * (frame.size + clip.size));
+  for (int i = 0; i < frame.size + clip.size; ++i) {
+    const bool clip_plan = i >= frame.size;
+    const Op* op = clip_plan ? &clip[i - frame.size] : &frame[i];
+    for (int k = 0; k < 2; ++k) {
+      const HookLog::Event& e = log.events[2 * i + k];
+      EXPECT_EQ(e.before, k == 0) << "event " << 2 * i + k;
+      EXPECT_EQ(e.op, op) << "event " << 2 * i + k;
+      EXPECT_EQ(e.clip_plan, clip_plan) << "event " << 2 * i + k;
+    }
+  }
+}
+
+TEST(Runtime, ObserverHooksAreEachOptional) {
+  Fixture f;
+  ASSERT_TRUE(f.Init().ok());
+  HookLog before_only, after_only;
+  OpObserver b;
+  b.before_op = HookLog::Before;
+  b.context = &before_only;
+  f.rt.set_observer(b);
+  ASSERT_TRUE(f.Push(1).ok());
+  f.rt.set_observer({HookLog::After, &after_only});  // the two-field form: after_op only
+  ASSERT_TRUE(f.Push(2).ok());
+  const int ops = f.tiny.plan.frame_ops.size;
+  EXPECT_EQ(before_only.count, ops);
+  EXPECT_EQ(after_only.count, ops);
+  for (int i = 0; i < ops; ++i) {
+    EXPECT_TRUE(before_only.events[i].before);
+    EXPECT_FALSE(after_only.events[i].before);
+  }
+  f.rt.set_observer({});
+  ASSERT_TRUE(f.Push(4).ok());
+  EXPECT_EQ(before_only.count + after_only.count, 2 * ops);  // cleared: no more calls
+}
+
 TEST(Runtime, CallsBeforeInitFailWithPrecondition) {
   Runtime rt;
   Result r;

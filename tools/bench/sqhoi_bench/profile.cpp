@@ -1,0 +1,104 @@
+#include "tools/bench/sqhoi_bench/profile.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+
+#include "runtime/dispatch.hpp"
+
+namespace sqhoi::bench {
+
+int64_t OpMacs(const Plan& plan, const Op& op, int32_t valid) {
+  const auto shape = [&](int16_t t) { return plan.tensors[t].shape; };
+  switch (op.kind) {
+    case OpKind::kConv: {
+      const ConvOp& c = plan.convs[op.index];
+      const Shape w = shape(c.weights);  // [C_out, K_h, K_w, C_in]
+      return shape(c.output).elements() * w[1] * w[2] * w[3];
+    }
+    case OpKind::kLinear: {
+      const LinearOp& l = plan.linears[op.index];
+      return shape(l.output).elements() * shape(l.weights)[1];  // rows*out * in
+    }
+    case OpKind::kAttention: {
+      const AttentionOp& a = plan.attentions[op.index];
+      const Shape q = shape(a.q), k = shape(a.k);
+      return 2 * int64_t{q[0]} * VisibleKeys(a.mask, valid, k[0]) * q[1];
+    }
+    default: return 0;
+  }
+}
+
+const char* OpKindName(OpKind kind) {
+  switch (kind) {
+    case OpKind::kConv: return "conv";
+    case OpKind::kMaxPool: return "max_pool";
+    case OpKind::kAdd: return "add";
+    case OpKind::kMeanRows: return "mean_rows";
+    case OpKind::kLinear: return "linear";
+    case OpKind::kLayerNorm: return "layer_norm";
+    case OpKind::kAttention: return "attention";
+    case OpKind::kConcat: return "concat";
+    case OpKind::kLut: return "lut";
+  }
+  return "unknown";
+}
+
+Stats Summarize(std::vector<double> samples) {
+  Stats s;
+  if (samples.empty()) return s;
+  std::sort(samples.begin(), samples.end());
+  const auto rank = [&](double p) {
+    const size_t n = samples.size();
+    size_t i = static_cast<size_t>(p * static_cast<double>(n) + 0.999999);  // nearest rank, 1-based
+    i = std::clamp<size_t>(i, 1, n);
+    return samples[i - 1];
+  };
+  s.p50 = rank(0.50), s.p90 = rank(0.90), s.p99 = rank(0.99), s.max = samples.back();
+  for (double v : samples) s.mean += v;
+  s.mean /= static_cast<double>(samples.size());
+  return s;
+}
+
+double WallMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+OpProfiler::OpProfiler(const Plan& plan)
+    : frame_wall_(static_cast<size_t>(plan.frame_ops.size)),
+      frame_cpu_(static_cast<size_t>(plan.frame_ops.size)),
+      clip_wall_(static_cast<size_t>(plan.clip_ops.size)),
+      clip_cpu_(static_cast<size_t>(plan.clip_ops.size)) {}
+
+void OpProfiler::Before(const Op&) {
+  start_cpu_ = CpuMs();
+  start_wall_ = WallMs();
+}
+
+void OpProfiler::After(const Plan& plan, const Op& op, bool clip_plan) {
+  const double wall = WallMs(), cpu = CpuMs();
+  const Table<Op>& ops = clip_plan ? plan.clip_ops : plan.frame_ops;
+  const size_t i = static_cast<size_t>(&op - ops.data);
+  (clip_plan ? clip_wall_ : frame_wall_)[i].push_back(wall - start_wall_);
+  (clip_plan ? clip_cpu_ : frame_cpu_)[i].push_back(cpu - start_cpu_);
+}
+
+void OpProfiler::Clear() {
+  for (auto* table : {&frame_wall_, &frame_cpu_, &clip_wall_, &clip_cpu_})
+    for (auto& v : *table) v.clear();
+}
+
+void BeforeOpHook(void* context, const Plan&, const Op& op, bool, const uint8_t*) {
+  static_cast<OpProfiler*>(context)->Before(op);
+}
+void AfterOpHook(void* context, const Plan& plan, const Op& op, bool clip_plan, const uint8_t*) {
+  static_cast<OpProfiler*>(context)->After(plan, op, clip_plan);
+}
+
+}  // namespace sqhoi::bench
