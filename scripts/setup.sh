@@ -17,7 +17,9 @@ packages=(
 )
 
 if [ "${1:-}" = "--peers" ]; then
-  packages=(libdnnl-dev python3-opencv python3-torch python3-numpy g++)
+  # libopenblas0-serial: a real BLAS for PyTorch's fp32 Linears, loaded by peers.sh through
+  # LD_LIBRARY_PATH only; the system libblas.so.3 choice is restored below.
+  packages=(libdnnl-dev python3-opencv python3-torch python3-numpy g++ libopenblas0-serial)
 elif [ $# -gt 0 ]; then
   echo "setup: unknown argument '$1' (use no argument or --peers)" >&2
   exit 2
@@ -39,6 +41,15 @@ echo "setup: installing ${missing[*]}"
 sudo_cmd=()
 [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
 export DEBIAN_FRONTEND=noninteractive
+# Installing OpenBLAS would switch the system BLAS (auto alternatives): remember and restore it.
+blas_alternatives=()
+for alt in libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu; do
+  value=$(update-alternatives --query "$alt" 2>/dev/null | sed -n 's/^Value: //p' || true)
+  [ -n "$value" ] && blas_alternatives+=("$alt=$value")
+done
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+for entry in "${blas_alternatives[@]}"; do
+  "${sudo_cmd[@]}" update-alternatives --set "${entry%%=*}" "${entry#*=}" >/dev/null
+done
 echo "setup: done"
