@@ -151,6 +151,21 @@ foreach(i RANGE ${last})
   endif()
 endforeach()
 expect_eq("${sum_frame}" "${frame_macs}" "sum of frame layer macs")
+# Independently: ResNet-18 MACs from the edge config (widths 16 32 64 128, 96x96):
+# conv1 7x7/2, max pool /2, per stage 2 blocks of two 3x3 (first strided) + 1x1/2 downsample.
+set(hw 48)
+math(EXPR want "48 * 48 * 16 * 49 * 3")
+set(hw 24)
+set(cin 16)
+foreach(w 16 32 64 128)
+  if(NOT w EQUAL 16)
+    math(EXPR hw "${hw} / 2")
+    math(EXPR want "${want} + ${hw} * ${hw} * ${w} * ${cin}")  # downsample
+  endif()
+  math(EXPR want "${want} + ${hw} * ${hw} * ${w} * 9 * (${cin} + 3 * ${w})")  # 4 3x3 convs
+  set(cin ${w})
+endforeach()
+expect_eq("${frame_macs}" "${want}" "frame_macs against the ResNet-18 formula")
 expect_eq("${sum_clip}" "${clip_macs}" "sum of clip layer macs")
 expect_eq("${convs}" 20 "conv layers (ResNet-18)")
 
