@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sqhoi vs its peers, single thread, on this machine, in one go (about 2-5 minutes
+# sqhoi vs its peers, single thread, on this machine, in one go (about 1-2 minutes
 # once build/release has the paper package):
 #   sqhoi-bench --model paper (backbone = push_frame, temporal = infer with T frames),
 #   oneDNN 2.6: the 20 ResNet-18 int8 convs (VNNI-capped and unrestricted),
@@ -25,6 +25,9 @@ while [ $# -gt 0 ]; do
     *) echo "peers.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+for n in "$frames" "$runs"; do
+  [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "peers.sh: --frames and --runs need positive integers, got '$n'" >&2; exit 2; }
+done
 out=${out:-$build/peers}
 mkdir -p "$out"
 python=/usr/bin/python3
@@ -39,18 +42,26 @@ echo "== peers.sh: sqhoi-bench (paper package)"
 if [ ! -f "$build/build.ninja" ]; then
   (cd "$root" && cmake --preset release >/dev/null)
 fi
-cmake --build "$build" -j 2 --target sqhoi-bench >/dev/null
+if ! cmake --build "$build" -j 2 --target sqhoi-bench > "$out/build.log" 2>&1; then
+  tail -30 "$out/build.log" >&2
+  echo "peers.sh: building sqhoi-bench failed (log: $out/build.log)" >&2
+  exit 1
+fi
 bench=$build/tools/bench/sqhoi_bench/sqhoi-bench
 # --warmup 128 fills the ring, so every timed infer runs the full T = 128 clip like the peers.
 "$bench" --model paper --warmup 128 --frames "$frames" --quiet --json "$out/sqhoi.json"
 
 echo "== peers.sh: oneDNN (20 ResNet-18 int8 convs)"
-g++ -O2 -std=c++17 -o "$out/onednn_resnet18_convs" "$root/tools/bench/peers/onednn_resnet18_convs.cpp" -ldnnl
 runs_dnnl=$((runs * 2))
-ONEDNN_MAX_CPU_ISA=AVX512_CORE_VNNI "$out/onednn_resnet18_convs" "$runs_dnnl" | tee "$out/onednn_vnni.json" \
-  || echo '{"error": "oneDNN VNNI run failed"}' > "$out/onednn_vnni.json"
-env -u ONEDNN_MAX_CPU_ISA "$out/onednn_resnet18_convs" "$runs_dnnl" | tee "$out/onednn_unrestricted.json" \
-  || echo '{"error": "oneDNN unrestricted run failed"}' > "$out/onednn_unrestricted.json"
+if g++ -O2 -std=c++17 -o "$out/onednn_resnet18_convs" "$root/tools/bench/peers/onednn_resnet18_convs.cpp" -ldnnl; then
+  ONEDNN_MAX_CPU_ISA=AVX512_CORE_VNNI "$out/onednn_resnet18_convs" "$runs_dnnl" > "$out/onednn_vnni.json" \
+    || echo '{"error": "oneDNN VNNI-capped run failed"}' > "$out/onednn_vnni.json"
+  env -u ONEDNN_MAX_CPU_ISA "$out/onednn_resnet18_convs" "$runs_dnnl" > "$out/onednn_unrestricted.json" \
+    || echo '{"error": "oneDNN unrestricted run failed"}' > "$out/onednn_unrestricted.json"
+else
+  for f in vnni unrestricted; do echo '{"error": "cannot compile the oneDNN peer (libdnnl-dev?)"}' > "$out/onednn_$f.json"; done
+fi
+cat "$out/onednn_vnni.json" "$out/onednn_unrestricted.json"
 
 echo "== peers.sh: PyTorch and OpenCV DNN"
 # Debian's default libblas.so.3 is the netlib reference (PyTorch fp32 Linears 30x slower);
