@@ -1,6 +1,7 @@
 #include "kernels/dispatch.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <type_traits>
 
 #include "kernels/simd/conv_job.hpp"
@@ -100,6 +101,28 @@ void SetResidual(const Conv2dResidual* residual, const ref::ActivationRange& act
                   q.output.multiplier, q.output.shift, act.min, act.max};
 }
 
+simd::ConvJob MakeConvJob(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                          TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                          const Conv2dResidual* residual, TensorView<int8_t> output) {
+  simd::ConvJob job;
+  job.input = input.data;
+  job.batches = input.shape[0], job.in_h = input.shape[1], job.in_w = input.shape[2], job.in_c = input.shape[3];
+  job.filter = filter.data;
+  job.k_h = filter.shape[1], job.k_w = filter.shape[2], job.out_c = filter.shape[0];
+  job.bias = bias.data;
+  job.stride_h = params.stride_h, job.stride_w = params.stride_w;
+  job.pad_top = params.padding.top, job.pad_left = params.padding.left;
+  job.out_h = output.shape[1], job.out_w = output.shape[2];
+  job.input_zero_point = quant.input_zero_point, job.output_zero_point = quant.output_zero_point;
+  job.requant = &quant.output_requant[0].multiplier;
+  job.pad_values = quant.pad_values;
+  const ref::ActivationRange conv_range = residual != nullptr ? ref::FullRange<int8_t>() : params.activation;
+  job.min = conv_range.min, job.max = conv_range.max;
+  SetResidual(residual, params.activation, job);
+  job.output = output.data;
+  return job;
+}
+
 }  // namespace
 
 const char* KernelVariantName(KernelVariant variant) {
@@ -146,23 +169,7 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
   if (fn == nullptr || filter.shape.rank != 4 || depth > simd::kMaxDepth)
     return ref::Conv2d(params, quant, input, filter, bias, residual, output);
   SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter, bias, residual, output));
-  simd::ConvJob job;
-  job.input = input.data;
-  job.batches = input.shape[0], job.in_h = input.shape[1], job.in_w = input.shape[2], job.in_c = input.shape[3];
-  job.filter = filter.data;
-  job.k_h = filter.shape[1], job.k_w = filter.shape[2], job.out_c = filter.shape[0];
-  job.bias = bias.data;
-  job.stride_h = params.stride_h, job.stride_w = params.stride_w;
-  job.pad_top = params.padding.top, job.pad_left = params.padding.left;
-  job.out_h = output.shape[1], job.out_w = output.shape[2];
-  job.input_zero_point = quant.input_zero_point, job.output_zero_point = quant.output_zero_point;
-  job.requant = &quant.output_requant[0].multiplier;
-  job.pad_values = quant.pad_values;
-  const ref::ActivationRange conv_range = residual != nullptr ? ref::FullRange<int8_t>() : params.activation;
-  job.min = conv_range.min, job.max = conv_range.max;
-  SetResidual(residual, params.activation, job);
-  job.output = output.data;
-  fn(job);
+  fn(MakeConvJob(params, quant, input, filter, bias, residual, output));
   return Status::Ok();
 }
 
@@ -186,6 +193,135 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
   job.output = output.data;
   fn(job);
   return Status::Ok();
+}
+
+// ---- Packed filters ---------------------------------------------------------
+
+namespace {
+
+struct VnniPackedSize {
+  int64_t blocks = 0, steps = 0;
+  int64_t WeightBytes() const { return blocks * steps * simd::kPackLanes * simd::kPackDepthStep; }
+  int64_t Bytes() const { return WeightBytes() + blocks * simd::kPackLanes * int64_t{sizeof(int32_t)}; }
+};
+
+VnniPackedSize VnniSize(const Shape& filter) {
+  const int64_t depth = int64_t{filter[1]} * filter[2] * filter[3];
+  return {(filter[0] + simd::kPackLanes - 1) / simd::kPackLanes,
+          (depth + simd::kPackDepthStep - 1) / simd::kPackDepthStep};
+}
+
+bool ValidFilterShape(const Shape& filter) {
+  if (filter.rank != 4) return false;
+  for (int i = 0; i < 4; ++i)
+    if (filter[i] < 1) return false;
+  return true;
+}
+
+// [block][step][lane][4] <- filter[block * 16 + lane][step * 4 + byte], zero-padded.
+void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const VnniPackedSize& size, int8_t* out) {
+  for (int64_t b = 0; b < size.blocks; ++b)
+    for (int64_t s = 0; s < size.steps; ++s)
+      for (int32_t lane = 0; lane < simd::kPackLanes; ++lane)
+        for (int32_t i = 0; i < simd::kPackDepthStep; ++i) {
+          const int64_t c = b * simd::kPackLanes + lane, k = s * simd::kPackDepthStep + i;
+          *out++ = c < out_c && k < depth ? filter[c * depth + k] : int8_t{0};
+        }
+}
+
+struct PackedTasks {
+  const simd::PackedConvJob* job;
+  int64_t pixels, per_task;
+};
+
+#if defined(SQHOI_X86_KERNELS)
+void RunPackedTask(void* arg, int32_t index) {
+  const PackedTasks& t = *static_cast<const PackedTasks*>(arg);
+  const int64_t begin = index * t.per_task, end = begin + t.per_task < t.pixels ? begin + t.per_task : t.pixels;
+  if (begin < end) simd::Conv2dAvx512VnniPacked(*t.job, begin, end);
+}
+#endif
+
+}  // namespace
+
+int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter) {
+  if (variant != KernelVariant::kAvx512Vnni || !ValidFilterShape(filter)) return 0;
+  return VnniSize(filter).Bytes();
+}
+
+Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed) {
+  if (packed == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackConv2dFilter: null output");
+  if (!ValidFilterShape(filter.shape) || filter.data == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "PackConv2dFilter: filter must be OHWI with every dimension >= 1",
+                         4, filter.shape.rank);
+  if (bias.data != nullptr && !(bias.shape == MakeShape(filter.shape[0])))
+    return Status::Error(StatusCode::kInvalidArgument, "PackConv2dFilter: bias shape must be [C_out]", filter.shape[0],
+                         bias.shape[0]);
+  SQHOI_RETURN_IF_ERROR(ref::CheckZeroPoint<int8_t>(input_zero_point, "PackConv2dFilter: input zero point outside int8"));
+  *packed = PackedConv2dFilter{variant, filter, bias, input_zero_point, nullptr, nullptr};
+  const int64_t bytes = PackedConv2dFilterBytes(variant, filter.shape);
+  if (bytes == 0) return Status::Ok();  // no packed layout: the original is used
+  if (buffer == nullptr || reinterpret_cast<uintptr_t>(buffer) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackConv2dFilter: buffer null or not 64-byte aligned");
+  if (buffer_bytes < bytes)
+    return Status::Error(StatusCode::kBufferTooSmall, "PackConv2dFilter: buffer smaller than PackedConv2dFilterBytes",
+                         bytes, buffer_bytes);
+  const int32_t out_c = filter.shape[0];
+  const int64_t depth = int64_t{filter.shape[1]} * filter.shape[2] * filter.shape[3];
+  const VnniPackedSize size = VnniSize(filter.shape);
+  int8_t* weights = static_cast<int8_t*>(buffer);
+  int32_t* bias_corr = reinterpret_cast<int32_t*>(weights + size.WeightBytes());
+  const int64_t factor = 128 + int64_t{input_zero_point};  // activations run as x + 128
+  for (int64_t c = 0; c < size.blocks * simd::kPackLanes; ++c) {
+    int64_t corr = 0;
+    if (c < out_c) {
+      int64_t sum_w = 0;
+      for (int64_t k = 0; k < depth; ++k) sum_w += filter.data[c * depth + k];
+      corr = (bias.data != nullptr ? bias.data[c] : 0) - factor * sum_w;
+    }
+    // Within int32 whenever the conv's accumulator bound holds (checked per call).
+    if (corr < INT32_MIN || corr > INT32_MAX)
+      return Status::Error(StatusCode::kUnsupported, "PackConv2dFilter: bias - (128 + zp_in) * sum w outside int32",
+                           INT32_MAX, corr);
+    bias_corr[c] = static_cast<int32_t>(corr);
+  }
+  PackVnniWeights(filter.data, out_c, depth, size, weights);
+  packed->weights = weights;
+  packed->bias_corr = bias_corr;
+  return Status::Ok();
+}
+
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel) {
+  if (quant.input_zero_point != filter.input_zero_point)
+    return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
+                         filter.input_zero_point, quant.input_zero_point);
+  const int64_t depth = int64_t{filter.filter.shape[1]} * filter.filter.shape[2] * filter.filter.shape[3];
+  const bool packed_path = filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
+                           ActiveKernelVariant() == filter.variant && depth <= simd::kMaxDepth;
+#if defined(SQHOI_X86_KERNELS)
+  if (packed_path) {
+    SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter.filter, filter.bias, residual, output));
+    simd::PackedConvJob job;
+    job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
+    job.weights = filter.weights;
+    job.bias_corr = filter.bias_corr;
+    const int64_t pixels = int64_t{output.shape[0]} * output.shape[1] * output.shape[2];
+    constexpr int64_t kTile = 6;  // the microkernel's pixel tile: ranges stay whole tiles
+    int64_t tasks = parallel != nullptr && parallel->threads > 1 ? parallel->threads : 1;
+    const int64_t tiles = (pixels + kTile - 1) / kTile;
+    if (tasks > tiles) tasks = tiles;
+    const int64_t per_task = (tiles + tasks - 1) / tasks * kTile;
+    PackedTasks t{&job, pixels, per_task};
+    RunTasks(parallel, static_cast<int32_t>((pixels + per_task - 1) / per_task), RunPackedTask, &t);
+    return Status::Ok();
+  }
+#else
+  (void)packed_path;
+#endif
+  return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output);
 }
 
 }  // namespace sqhoi::kernels

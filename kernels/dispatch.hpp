@@ -21,6 +21,7 @@
 #include "kernels/ref/fully_connected.hpp"
 #include "kernels/ref/matmul.hpp"
 #include "kernels/ref/pool.hpp"
+#include "kernels/parallel.hpp"
 #include "kernels/status.hpp"
 #include "kernels/tensor.hpp"
 
@@ -62,6 +63,40 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int8_t> output);
+
+// ---- Packed convolution filters --------------------------------------------
+// A Conv2d filter laid out ahead of time for one variant's microkernel, with
+// the input zero point and bias folded in. Today only kAvx512Vnni has a
+// packed layout: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output channels
+// x 4 depth bytes per 64-byte vector, zero-padded) followed by int32
+// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. Other
+// variants (and the scalar fallback) use the original filter it points to.
+struct PackedConv2dFilter {
+  KernelVariant variant = KernelVariant::kScalar;  // whose layout `weights` is in
+  TensorView<const int8_t> filter;                 // the OHWI original (validation, other variants)
+  TensorView<const int32_t> bias;                  // the original bias (data may be null)
+  int32_t input_zero_point = 0;                    // folded into bias_corr
+  const int8_t* weights = nullptr;                 // nullptr: no packed layout, the original is used
+  const int32_t* bias_corr = nullptr;
+};
+
+// Bytes PackConv2dFilter needs for `variant` (0: that variant has no packed layout).
+int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter);
+
+// Packs `filter` (OHWI) and `bias` for `variant` into `buffer` (64-byte
+// aligned, >= PackedConv2dFilterBytes). Filter and bias must outlive `packed`,
+// which points at them and at `buffer`. For a variant without a packed
+// layout, buffer may be null and `packed` just points at the original.
+Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed);
+
+// Conv2d over a packed filter: the packed microkernel when `filter.variant`
+// is the active variant, else Conv2d on the original filter; bit-identical to
+// ref::Conv2d either way. quant.input_zero_point must be the packed one.
+// `parallel` (optional) splits the output pixels into tasks.
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel = nullptr);
 
 // Attention matmuls, pooling, elementwise: scalar reference for now.
 template <typename TA, typename TC>

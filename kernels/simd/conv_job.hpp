@@ -41,6 +41,22 @@ struct ConvJob {
   int8_t* output = nullptr;  // NHWC [batches][out_h][out_w][out_c]
 };
 
+// A convolution whose filter PackConv2dFilter (kernels/dispatch.hpp) laid out
+// for the AVX-512 VNNI microkernel: 16 output channels x 4 depth bytes per
+// 64-byte vector, so one weight vector meets a broadcast of 4 activation
+// bytes (no horizontal sums). Depth and channels are zero-padded.
+inline constexpr int32_t kPackLanes = 16;     // output channels per vector
+inline constexpr int32_t kPackDepthStep = 4;  // depth bytes per lane
+struct PackedConvJob {
+  ConvJob conv;                        // conv.filter and conv.bias are not read
+  const int8_t* weights = nullptr;     // [ceil(out_c/16)][ceil(K/4)][16][4]
+  const int32_t* bias_corr = nullptr;  // [ceil(out_c/16)*16]: bias - (128 + zp_in) * sum w
+};
+
+// Output pixels (flat index over batch, row, column) [pixel_begin, pixel_end)
+// of a packed job; disjoint ranges may run on different threads.
+void Conv2dAvx512VnniPacked(const PackedConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+
 // Each variant computes exactly sqhoi::ref::Conv2d on a job that passed
 // ref::ValidateConv2d and has K <= kMaxDepth.
 void Conv2dAvx512Vnni(const ConvJob& job);

@@ -6,50 +6,10 @@
 #include <immintrin.h>
 
 #include "kernels/simd/conv_driver.hpp"
+#include "kernels/x86/avx512_common.hpp"
 
 namespace sqhoi::simd {
 namespace {
-
-// TFLite MultiplyByQuantizedMultiplier on 16 lanes, per-lane parameters
-// (multiplier >= 0, left shift in [0, 30], right shift in [0, 31]).
-inline __m512i MultiplyByQuantizedMultiplier16(__m512i x, __m512i multiplier, __m512i left, __m512i right) {
-  const __m512i one = _mm512_set1_epi32(1);
-  // Saturating left shift: overflow iff shifting back loses bits.
-  __m512i v = _mm512_sllv_epi32(x, left);
-  const __mmask16 overflow = _mm512_cmpneq_epi32_mask(_mm512_srav_epi32(v, left), x);
-  const __mmask16 negative = _mm512_movepi32_mask(x);
-  const __m512i saturated = _mm512_mask_blend_epi32(negative, _mm512_set1_epi32(INT32_MAX), _mm512_set1_epi32(INT32_MIN));
-  v = _mm512_mask_mov_epi32(v, overflow, saturated);
-  // Rounding doubling high mul = floor((v*m + 2^30) / 2^31); m >= 0 excludes
-  // the INT32_MIN^2 saturation. Low 32 bits of a 64-bit >> 31 = bits 31..62.
-  const __m512i nudge = _mm512_set1_epi64(int64_t{1} << 30);
-  const __m512i even = _mm512_srli_epi64(_mm512_add_epi64(_mm512_mul_epi32(v, multiplier), nudge), 31);
-  const __m512i odd = _mm512_srli_epi64(
-      _mm512_add_epi64(_mm512_mul_epi32(_mm512_srli_epi64(v, 32), _mm512_srli_epi64(multiplier, 32)), nudge), 31);
-  const __m512i high = _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32));
-  // Rounding divide by 2^right, ties away from zero (mask / threshold form).
-  const __m512i mask = _mm512_sub_epi32(_mm512_sllv_epi32(one, right), one);
-  const __m512i remainder = _mm512_and_si512(high, mask);
-  const __m512i threshold = _mm512_add_epi32(_mm512_srai_epi32(mask, 1), _mm512_srli_epi32(high, 31));
-  const __m512i quotient = _mm512_srav_epi32(high, right);
-  return _mm512_mask_add_epi32(quotient, _mm512_cmpgt_epi32_mask(remainder, threshold), quotient, one);
-}
-
-// clamp(x + zp, lo, hi) without overflow: clamp to [lo - zp, hi - zp] first.
-inline __m512i ClampAddZeroPoint16(__m512i x, int32_t zp, int32_t lo, int32_t hi) {
-  x = _mm512_max_epi32(x, _mm512_set1_epi32(lo - zp));
-  x = _mm512_min_epi32(x, _mm512_set1_epi32(hi - zp));
-  return _mm512_add_epi32(x, _mm512_set1_epi32(zp));
-}
-
-// acc += u8 a x s8 w, 4-wide. Inline asm keeps GCC 12 from copying the
-// accumulator around each intrinsic (measured: 2-3 extra moves per vpdpbusd).
-inline __m512i Dpbusd(__m512i acc, __m512i a, __m512i w) {
-  __asm__("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "v"(w));
-  return acc;
-}
-
-inline __m512i Broadcast(int32_t v) { return _mm512_set1_epi32(v); }
 
 // [sum a, sum b, sum c, sum d] of four 16-lane accumulators.
 inline __m128i Reduce4(__m512i a, __m512i b, __m512i c, __m512i d) {
@@ -87,26 +47,14 @@ struct Avx512Vnni {
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
                        const int8_t* residual, int8_t* out) {
-    const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 16) {
       const __mmask16 m = cb - c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << (cb - c)) - 1);
       __m512i x = _mm512_add_epi32(_mm512_load_si512(acc + c), _mm512_load_si512(blk.bias_corr + c));
       x = MultiplyByQuantizedMultiplier16(x, _mm512_load_si512(blk.multiplier + c), _mm512_load_si512(blk.left_shift + c),
                                           _mm512_load_si512(blk.right_shift + c));
       x = ClampAddZeroPoint16(x, j.output_zero_point, j.min, j.max);
-      if (residual != nullptr) {
-        const __m512i r = _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, residual + c));
-        const __m512i ls = Broadcast(ra.left_shift);
-        const __m512i a = _mm512_sllv_epi32(_mm512_sub_epi32(x, Broadcast(ra.input1_zero_point)), ls);
-        const __m512i b = _mm512_sllv_epi32(_mm512_sub_epi32(r, Broadcast(ra.input2_zero_point)), ls);
-        const auto apply = [](__m512i v, int32_t mult, int32_t shift) {
-          return MultiplyByQuantizedMultiplier16(v, Broadcast(mult), Broadcast(shift > 0 ? shift : 0),
-                                                 Broadcast(shift > 0 ? 0 : -shift));
-        };
-        const __m512i sum = _mm512_add_epi32(apply(a, ra.input1_multiplier, ra.input1_shift),
-                                             apply(b, ra.input2_multiplier, ra.input2_shift));
-        x = ClampAddZeroPoint16(apply(sum, ra.output_multiplier, ra.output_shift), ra.output_zero_point, ra.min, ra.max);
-      }
+      if (residual != nullptr)
+        x = ResidualAdd16(x, _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, residual + c)), j.residual);
       _mm_mask_storeu_epi8(out + c, m, _mm512_cvtepi32_epi8(x));
     }
   }

@@ -19,6 +19,7 @@
 #include "kernels/ref/fully_connected.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tools/common/std_thread_parallel_for.hpp"
 
 namespace sqhoi::kernels {
 namespace {
@@ -111,14 +112,58 @@ Status CallConv(const ConvCase& c, std::vector<int8_t>& out, Fn conv) {
               c.use_residual ? &residual : nullptr, TensorView<int8_t>{out.data(), MakeShape(c.n, c.OutH(), c.OutW(), c.cout)});
 }
 
+// A filter packed for `variant` into a 64-byte aligned buffer it owns.
+struct PackedFilter {
+  std::vector<uint8_t> storage;
+  PackedConv2dFilter packed;
+  Status status;
+  PackedFilter(const ConvCase& c, KernelVariant variant) {
+    const Shape shape = MakeShape(c.cout, c.kh, c.kw, c.cin);
+    const int64_t bytes = PackedConv2dFilterBytes(variant, shape);
+    storage.resize(static_cast<size_t>(bytes) + 64);
+    uint8_t* aligned = storage.data() + (64 - reinterpret_cast<uintptr_t>(storage.data()) % 64) % 64;
+    status = PackConv2dFilter(variant, {c.filter.data(), shape}, {c.use_bias ? c.bias.data() : nullptr, MakeShape(c.cout)},
+                              c.zp_in, aligned, bytes, &packed);
+  }
+};
+
+Status CallConvPacked(const ConvCase& c, const PackedConv2dFilter& packed, std::vector<int8_t>& out,
+                      const ParallelFor* parallel) {
+  const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
+                        TensorView<const int8_t>, TensorView<const int32_t>, const ref::Conv2dResidual* residual,
+                        TensorView<int8_t> output) {
+    return kernels::Conv2dPacked(params, quant, input, packed, residual, output, parallel);
+  };
+  return CallConv(c, out, conv);
+}
+
+void ExpectSameOutput(const std::vector<int8_t>& want, const std::vector<int8_t>& got, const ConvCase& c,
+                      const char* path) {
+  ASSERT_EQ(want.size(), got.size());
+  for (size_t i = 0; i < want.size(); ++i)
+    ASSERT_EQ(int{got[i]}, int{want[i]}) << path << ": output element " << i << " (channel " << i % c.cout << ") of "
+                                         << c.Describe();
+}
+
+// kernels::Conv2d, and Conv2dPacked on a filter packed for the active
+// variant on one and on three threads, all equal ref::Conv2d.
 void ExpectConvMatchesReference(const ConvCase& c) {
   std::vector<int8_t> want, got;
   const Status sw = CallConv(c, want, ref::Conv2d);
   const Status sg = CallConv(c, got, kernels::Conv2d);
   ASSERT_TRUE(sw.ok()) << sw.message << " in " << c.Describe();
   ASSERT_TRUE(sg.ok()) << sg.message << " in " << c.Describe();
-  for (size_t i = 0; i < want.size(); ++i)
-    ASSERT_EQ(int{got[i]}, int{want[i]}) << "output element " << i << " (channel " << i % c.cout << ") of " << c.Describe();
+  ExpectSameOutput(want, got, c, "Conv2d");
+  const PackedFilter pf(c, ActiveKernelVariant());
+  ASSERT_TRUE(pf.status.ok()) << pf.status.message << " in " << c.Describe();
+  const Status sp = CallConvPacked(c, pf.packed, got, nullptr);
+  ASSERT_TRUE(sp.ok()) << sp.message << " in " << c.Describe();
+  ExpectSameOutput(want, got, c, "Conv2dPacked");
+  tools::StdThreadParallelFor threads(3);
+  const ParallelFor parallel = threads.get();
+  const Status st = CallConvPacked(c, pf.packed, got, &parallel);
+  ASSERT_TRUE(st.ok()) << st.message << " in " << c.Describe();
+  ExpectSameOutput(want, got, c, "Conv2dPacked on 3 threads");
 }
 
 ConvCase RandomShape(std::mt19937_64& rng) {
