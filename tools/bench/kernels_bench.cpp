@@ -68,6 +68,30 @@ sqhoi::Status RunConv(const ConvShape& s, ConvData& d) {
                                 {d.output.data(), sqhoi::MakeShape(1, s.OutHw(), s.OutHw(), s.cout)});
 }
 
+// The filter packed for `v` (PackConv2dFilter), in a 64-byte aligned buffer.
+struct PackedData {
+  std::vector<uint8_t> storage;
+  sqhoi::kernels::PackedConv2dFilter packed;
+  bool ok = false;
+  PackedData(const ConvShape& s, const ConvData& d, KernelVariant v) {
+    const sqhoi::Shape shape = sqhoi::MakeShape(s.cout, s.k, s.k, s.cin);
+    const int64_t bytes = sqhoi::kernels::PackedConv2dFilterBytes(v, shape);
+    storage.resize(size_t(bytes) + 64);
+    uint8_t* aligned = storage.data() + (64 - reinterpret_cast<uintptr_t>(storage.data()) % 64) % 64;
+    ok = sqhoi::kernels::PackConv2dFilter(v, {d.filter.data(), shape}, {d.bias.data(), sqhoi::MakeShape(s.cout)}, -7,
+                                          aligned, bytes, &packed)
+             .ok();
+  }
+};
+
+sqhoi::Status RunConvPacked(const ConvShape& s, ConvData& d, const PackedData& p) {
+  const sqhoi::ref::Conv2dParams params{s.stride, s.stride, {s.pad, s.pad, s.pad, s.pad}, {-3, 127}};
+  const sqhoi::ref::Conv2dQuant quant{-7, -3, d.requant.data(), s.cin == 3 ? d.pad_values.data() : nullptr};
+  return sqhoi::kernels::Conv2dPacked(params, quant, {d.input.data(), sqhoi::MakeShape(1, s.in_hw, s.in_hw, s.cin)},
+                                      p.packed, nullptr,
+                                      {d.output.data(), sqhoi::MakeShape(1, s.OutHw(), s.OutHw(), s.cout)});
+}
+
 void SetRates(benchmark::State& state, int64_t macs) {
   state.counters["GMAC/s"] = benchmark::Counter(double(macs) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   if (g_vnni_peak_macs_per_s > 0)
@@ -96,6 +120,36 @@ void BM_ResNet18Convs(benchmark::State& state, KernelVariant v) {
     for (size_t i = 0; i < data.size(); ++i)
       for (int r = 0; r < kShapes[i].count; ++r)
         if (!RunConv(kShapes[i], data[i]).ok()) return state.SkipWithError("conv2d failed");
+    benchmark::ClobberMemory();
+  }
+  SetRates(state, macs);
+}
+
+// Conv2dPacked on filters packed ahead of time (packing not timed).
+void BM_ConvPacked(benchmark::State& state, KernelVariant v, ConvShape s) {
+  if (!sqhoi::kernels::SetKernelVariant(v).ok()) return state.SkipWithError("variant not supported here");
+  ConvData d(s);
+  const PackedData p(s, d, v);
+  if (!p.ok) return state.SkipWithError("PackConv2dFilter failed");
+  for (auto _ : state) {
+    if (!RunConvPacked(s, d, p).ok()) return state.SkipWithError("conv2d packed failed");
+    benchmark::DoNotOptimize(d.output.data());
+    benchmark::ClobberMemory();
+  }
+  SetRates(state, s.Macs());
+}
+
+void BM_ResNet18ConvsPacked(benchmark::State& state, KernelVariant v) {
+  if (!sqhoi::kernels::SetKernelVariant(v).ok()) return state.SkipWithError("variant not supported here");
+  std::vector<ConvData> data;
+  std::vector<PackedData> packed;
+  int64_t macs = 0;
+  for (const ConvShape& s : kShapes) data.emplace_back(s), macs += s.Macs() * s.count;
+  for (size_t i = 0; i < data.size(); ++i) packed.emplace_back(kShapes[i], data[i], v);
+  for (auto _ : state) {
+    for (size_t i = 0; i < data.size(); ++i)
+      for (int r = 0; r < kShapes[i].count; ++r)
+        if (!RunConvPacked(kShapes[i], data[i], packed[i]).ok()) return state.SkipWithError("conv2d packed failed");
     benchmark::ClobberMemory();
   }
   SetRates(state, macs);
@@ -169,6 +223,12 @@ void RegisterAll() {
     for (const ConvShape& s : kShapes)
       benchmark::RegisterBenchmark(("conv/" + vn + "/" + s.name).c_str(), BM_Conv, v, s)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("resnet18_20convs/" + vn).c_str(), BM_ResNet18Convs, v)->Unit(benchmark::kMillisecond);
+    if (sqhoi::kernels::PackedConv2dFilterBytes(v, sqhoi::MakeShape(1, 1, 1, 1)) == 0) continue;
+    for (const ConvShape& s : kShapes)
+      benchmark::RegisterBenchmark(("conv/" + vn + "-packed/" + s.name).c_str(), BM_ConvPacked, v, s)
+          ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("resnet18_20convs/" + vn + "-packed").c_str(), BM_ResNet18ConvsPacked, v)
+        ->Unit(benchmark::kMillisecond);
   }
 }
 
