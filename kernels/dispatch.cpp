@@ -5,6 +5,8 @@
 #include <type_traits>
 
 #include "kernels/simd/conv_job.hpp"
+#include "kernels/simd/matmul_job.hpp"
+#include "kernels/simd/softmax_job.hpp"
 
 #if defined(__x86_64__)
 #include <cpuid.h>
@@ -78,7 +80,7 @@ KernelVariant DetectBest() {
 std::atomic<int32_t> g_best{-1};
 std::atomic<int32_t> g_active{-1};
 
-using ConvFn = void (*)(const simd::ConvJob&);
+using ConvFn = void (*)(const simd::ConvJob&, int64_t pixel_begin, int64_t pixel_end);
 
 ConvFn ConvFor(KernelVariant v) {
   switch (v) {
@@ -99,6 +101,35 @@ void SetResidual(const Conv2dResidual* residual, const ref::ActivationRange& act
   job.residual = {residual->input.data, q.input1_zero_point, q.input2_zero_point, q.output_zero_point,
                   q.left_shift, q.input1.multiplier, q.input1.shift, q.input2.multiplier, q.input2.shift,
                   q.output.multiplier, q.output.shift, act.min, act.max};
+}
+
+// Output pixels split into at most `threads` contiguous ranges of whole
+// `granule`-pixel tiles: every pixel is computed exactly as on one thread.
+struct PixelTasks {
+  ConvFn conv = nullptr;  // unpacked variant, or
+  void (*packed)(const simd::PackedConvJob&, int64_t, int64_t) = nullptr;
+  const simd::ConvJob* job = nullptr;
+  const simd::PackedConvJob* packed_job = nullptr;
+  int64_t pixels = 0, per_task = 0;
+};
+
+void RunPixelTask(void* arg, int32_t index) {
+  const PixelTasks& t = *static_cast<const PixelTasks*>(arg);
+  const int64_t begin = index * t.per_task, end = begin + t.per_task < t.pixels ? begin + t.per_task : t.pixels;
+  if (begin >= end) return;
+  if (t.conv != nullptr)
+    t.conv(*t.job, begin, end);
+  else
+    t.packed(*t.packed_job, begin, end);
+}
+
+void RunOverPixels(const ParallelFor* parallel, int64_t pixels, int64_t granule, PixelTasks& t) {
+  int64_t tasks = parallel != nullptr && parallel->run != nullptr && parallel->threads > 1 ? parallel->threads : 1;
+  const int64_t tiles = (pixels + granule - 1) / granule;
+  if (tasks > tiles) tasks = tiles;
+  t.pixels = pixels;
+  t.per_task = (tiles + tasks - 1) / tasks * granule;
+  RunTasks(parallel, static_cast<int32_t>((pixels + t.per_task - 1) / t.per_task), RunPixelTask, &t);
 }
 
 simd::ConvJob MakeConvJob(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
@@ -163,13 +194,16 @@ void ResetKernelVariant() { g_active.store(-1, std::memory_order_relaxed); }
 
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
-              TensorView<int8_t> output) {
+              TensorView<int8_t> output, const ParallelFor* parallel) {
   const ConvFn fn = ConvFor(ActiveKernelVariant());
   const int64_t depth = int64_t{filter.shape[1]} * filter.shape[2] * filter.shape[3];
   if (fn == nullptr || filter.shape.rank != 4 || depth > simd::kMaxDepth)
     return ref::Conv2d(params, quant, input, filter, bias, residual, output);
   SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter, bias, residual, output));
-  fn(MakeConvJob(params, quant, input, filter, bias, residual, output));
+  const simd::ConvJob job = MakeConvJob(params, quant, input, filter, bias, residual, output);
+  PixelTasks tasks;
+  tasks.conv = fn, tasks.job = &job;
+  RunOverPixels(parallel, int64_t{output.shape[0]} * output.shape[1] * output.shape[2], 4, tasks);
   return Status::Ok();
 }
 
@@ -191,7 +225,7 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
   job.requant = &quant.output_requant[0].multiplier;
   job.min = params.activation.min, job.max = params.activation.max;
   job.output = output.data;
-  fn(job);
+  fn(job, 0, input.shape[0]);
   return Status::Ok();
 }
 
@@ -228,19 +262,6 @@ void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const V
           *out++ = c < out_c && k < depth ? filter[c * depth + k] : int8_t{0};
         }
 }
-
-struct PackedTasks {
-  const simd::PackedConvJob* job;
-  int64_t pixels, per_task;
-};
-
-#if defined(SQHOI_X86_KERNELS)
-void RunPackedTask(void* arg, int32_t index) {
-  const PackedTasks& t = *static_cast<const PackedTasks*>(arg);
-  const int64_t begin = index * t.per_task, end = begin + t.per_task < t.pixels ? begin + t.per_task : t.pixels;
-  if (begin < end) simd::Conv2dAvx512VnniPacked(*t.job, begin, end);
-}
-#endif
 
 }  // namespace
 
@@ -308,20 +329,139 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
     job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
     job.weights = filter.weights;
     job.bias_corr = filter.bias_corr;
-    const int64_t pixels = int64_t{output.shape[0]} * output.shape[1] * output.shape[2];
+    PixelTasks tasks;
+    tasks.packed = simd::Conv2dAvx512VnniPacked, tasks.packed_job = &job;
     constexpr int64_t kTile = 6;  // the microkernel's pixel tile: ranges stay whole tiles
-    int64_t tasks = parallel != nullptr && parallel->threads > 1 ? parallel->threads : 1;
-    const int64_t tiles = (pixels + kTile - 1) / kTile;
-    if (tasks > tiles) tasks = tiles;
-    const int64_t per_task = (tiles + tasks - 1) / tasks * kTile;
-    PackedTasks t{&job, pixels, per_task};
-    RunTasks(parallel, static_cast<int32_t>((pixels + per_task - 1) / per_task), RunPackedTask, &t);
+    RunOverPixels(parallel, int64_t{output.shape[0]} * output.shape[1] * output.shape[2], kTile, tasks);
     return Status::Ok();
   }
 #else
   (void)packed_path;
 #endif
-  return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output);
+  return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
 }
+
+// ---- Attention matmuls -------------------------------------------------------
+
+namespace {
+
+template <typename T>
+constexpr simd::MatElem ElemOf() {
+  if constexpr (std::is_same_v<T, int8_t>) return simd::MatElem::kInt8;
+  if constexpr (std::is_same_v<T, uint8_t>) return simd::MatElem::kUInt8;
+  return simd::MatElem::kInt16;
+}
+
+constexpr int64_t RoundUp64(int64_t x, int64_t a) { return (x + a - 1) / a * a; }
+
+template <typename TA, typename TC>
+Status MatMulDispatch(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q, const MatrixSlices<const TA>& a,
+                      const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
+  SQHOI_RETURN_IF_ERROR((ref::ValidateMatMul<TA, TC>(b_transposed, sh, q, a, b, c)));
+  const int64_t b_elements = b_transposed ? int64_t{sh.n} * RoundUp64(sh.k, 32) : RoundUp64(sh.k, 2) * RoundUp64(sh.n, 16);
+  const bool fits = sh.k <= simd::kMatMulMaxDepth && sh.n <= simd::kMatMulMaxColumns &&
+                    b_elements <= simd::kMatMulMaxBElements && (!std::is_same_v<TA, int16_t> || a.zero_point == 0);
+#if defined(SQHOI_X86_KERNELS)
+  if (fits && ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+    simd::MatMulJob j;
+    j.b_transposed = b_transposed;
+    j.heads = sh.heads, j.m = sh.m, j.n = sh.n, j.k = sh.k;
+    j.a = a.data, j.a_type = ElemOf<TA>(), j.a_row = a.row_stride, j.a_head = a.head_stride, j.a_zero_point = a.zero_point;
+    j.b = b.data, j.b_row = b.row_stride, j.b_head = b.head_stride, j.b_zero_point = b.zero_point;
+    j.c = c.data, j.c_type = ElemOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
+    j.multiplier = q.output.multiplier, j.shift = q.output.shift;
+    j.min = q.activation.min, j.max = q.activation.max;
+    simd::MatMulAvx512(j);
+    return Status::Ok();
+  }
+#else
+  (void)fits;
+#endif
+  return b_transposed ? ref::MatMulABt<TA, TC>(sh, q, a, b, c) : ref::MatMulAB<TA, TC>(sh, q, a, b, c);
+}
+
+}  // namespace
+
+template <typename TA, typename TC>
+Status MatMulABt(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
+                 const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
+  return MatMulDispatch<TA, TC>(true, shape, quant, a, b, c);
+}
+
+template <typename TA, typename TC>
+Status MatMulAB(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
+                const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
+  return MatMulDispatch<TA, TC>(false, shape, quant, a, b, c);
+}
+
+#define SQHOI_INSTANTIATE_MATMUL(TA, TC)                                                                 \
+  template Status MatMulABt<TA, TC>(const MatMulShape&, const MatMulQuant&, const MatrixSlices<const TA>&, \
+                                    const MatrixSlices<const int8_t>&, const MatrixSlices<TC>&);           \
+  template Status MatMulAB<TA, TC>(const MatMulShape&, const MatMulQuant&, const MatrixSlices<const TA>&,  \
+                                   const MatrixSlices<const int8_t>&, const MatrixSlices<TC>&);
+SQHOI_INSTANTIATE_MATMUL(int8_t, int8_t)
+SQHOI_INSTANTIATE_MATMUL(int8_t, int16_t)
+SQHOI_INSTANTIATE_MATMUL(uint8_t, int8_t)
+SQHOI_INSTANTIATE_MATMUL(uint8_t, int16_t)
+SQHOI_INSTANTIATE_MATMUL(int16_t, int8_t)
+SQHOI_INSTANTIATE_MATMUL(int16_t, int16_t)
+#undef SQHOI_INSTANTIATE_MATMUL
+
+// ---- Softmax -------------------------------------------------------------------
+
+namespace {
+
+template <typename In>
+constexpr simd::SoftmaxInput SoftmaxInputOf() {
+  if constexpr (std::is_same_v<In, int8_t>) return simd::SoftmaxInput::kInt8;
+  if constexpr (std::is_same_v<In, int16_t>) return simd::SoftmaxInput::kInt16;
+  return simd::SoftmaxInput::kInt32;
+}
+
+template <typename In, typename Out>
+Status SoftmaxDispatch(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+                       const In* input, Out* output) {
+  SQHOI_RETURN_IF_ERROR(ref::ValidateSoftmax(params, mask, dims, input, output));
+#if defined(SQHOI_X86_KERNELS)
+  if (dims.keys <= simd::kSoftmaxMaxBufferedKeys && ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+    simd::SoftmaxJob j;
+    j.input = input, j.input_type = SoftmaxInputOf<In>();
+    j.output = output;
+    j.output_type = std::is_same_v<Out, uint8_t> ? simd::SoftmaxOutput::kUInt8 : simd::SoftmaxOutput::kInt16;
+    j.batches = dims.batches, j.queries = dims.queries, j.keys = dims.keys;
+    j.multiplier = params.logit_scale.multiplier, j.shift = params.logit_scale.shift;
+    j.key_present = mask.key_present, j.valid_keys = mask.valid_keys, j.window = mask.window;
+    simd::SoftmaxAvx512(j);
+    return Status::Ok();
+  }
+#endif
+  return ref::Softmax(params, mask, dims, input, output);
+}
+
+}  // namespace
+
+bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out) {
+#if defined(SQHOI_X86_KERNELS)
+  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+    simd::SoftmaxExpOfDiffAvx512(diff, count, logit_scale.multiplier, logit_scale.shift, out);
+    return true;
+  }
+#endif
+  (void)diff, (void)count, (void)logit_scale, (void)out;
+  return false;
+}
+
+#define SQHOI_SOFTMAX_OVERLOAD(In, Out)                                                                           \
+  Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims, \
+                 const In* input, Out* output) {                                                               \
+    return SoftmaxDispatch<In, Out>(params, mask, dims, input, output);                                        \
+  }
+SQHOI_SOFTMAX_OVERLOAD(int8_t, int16_t)
+SQHOI_SOFTMAX_OVERLOAD(int16_t, int16_t)
+SQHOI_SOFTMAX_OVERLOAD(int32_t, int16_t)
+SQHOI_SOFTMAX_OVERLOAD(int8_t, uint8_t)
+SQHOI_SOFTMAX_OVERLOAD(int16_t, uint8_t)
+SQHOI_SOFTMAX_OVERLOAD(int32_t, uint8_t)
+#undef SQHOI_SOFTMAX_OVERLOAD
 
 }  // namespace sqhoi::kernels

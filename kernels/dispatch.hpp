@@ -21,6 +21,7 @@
 #include "kernels/ref/fully_connected.hpp"
 #include "kernels/ref/matmul.hpp"
 #include "kernels/ref/pool.hpp"
+#include "kernels/ref/softmax.hpp"
 #include "kernels/parallel.hpp"
 #include "kernels/status.hpp"
 #include "kernels/tensor.hpp"
@@ -56,9 +57,11 @@ using ref::MatMulQuant;
 using ref::MatMulShape;
 using ref::MatrixSlices;
 
+// `parallel` (optional) splits the output pixels of the SIMD variants into
+// tasks (the scalar reference runs on the calling thread); same bits.
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
-              TensorView<int8_t> output);
+              TensorView<int8_t> output, const ParallelFor* parallel = nullptr);
 
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
@@ -98,19 +101,39 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel = nullptr);
 
-// Attention matmuls, pooling, elementwise: scalar reference for now.
+// Attention matmuls: AVX-512 when kAvx512Vnni is active (AVX-512 BW inside),
+// for int16 A only with zero point 0 and within the stack limits of
+// kernels/simd/matmul_job.hpp; otherwise (and on other variants) ref.
+// Instantiated for TA in {int8, uint8, int16} x TC in {int8, int16}.
 template <typename TA, typename TC>
 Status MatMulABt(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
-                 const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
-  return ref::MatMulABt<TA, TC>(shape, quant, a, b, c);
-}
+                 const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);
 
 template <typename TA, typename TC>
 Status MatMulAB(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
-                const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
-  return ref::MatMulAB<TA, TC>(shape, quant, a, b, c);
-}
+                const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);
 
+// Softmax: AVX-512 when kAvx512Vnni is active and keys <= 4096
+// (kernels/simd/softmax_job.hpp), else ref; same overloads as ref::Softmax.
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int8_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int16_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int32_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int8_t* input, uint8_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int16_t* input, uint8_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int32_t* input, uint8_t* output);
+
+// Test hook for the softmax variants: the exp of each logit difference
+// (diff <= 0, |diff| <= 2^32) exactly as the active variant computes it;
+// false (nothing written) if the active variant has no SIMD softmax.
+bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out);
+
+// Pooling, elementwise, LayerNorm: scalar reference for now.
 inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int8_t> input,
                         TensorView<int8_t> output) {
   return ref::MaxPool2d(params, input, output);

@@ -34,7 +34,8 @@ TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias
   return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
 }
 
-Status RunConv(const Plan& p, const ConvOp& c, uint8_t* arena) {
+Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
   params.stride_h = c.stride_h;
@@ -46,8 +47,12 @@ Status RunConv(const Plan& p, const ConvOp& c, uint8_t* arena) {
   quant.output_zero_point = out.q.zero_point;
   quant.output_requant = Blob<Requantizer>(p, c.requant_offset);
   quant.pad_values = c.pad_values_offset >= 0 ? Blob<int8_t>(p, c.pad_values_offset) : nullptr;
-  return kernels::Conv2d(params, quant, {In8(p, arena, c.input), Nhwc(in.shape)}, {In8(p, arena, c.weights), w.shape},
-                     Bias(p, arena, c.bias), nullptr, {Out8(p, arena, c.output), Nhwc(out.shape)});
+  const TensorView<const int8_t> input{In8(p, arena, c.input), Nhwc(in.shape)};
+  const TensorView<int8_t> output{Out8(p, arena, c.output), Nhwc(out.shape)};
+  if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
+    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], nullptr, output, context.parallel);
+  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), nullptr,
+                         output, context.parallel);
 }
 
 Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
@@ -112,12 +117,12 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
     const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
     const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
     const ref::MatrixSlices<int8_t> sc{scores, scores_bytes, lk, 0, a.score_zero_point};
-    SQHOI_RETURN_IF_ERROR((ref::MatMulABt<int8_t, int8_t>({1, lq, lk, dh}, {a.score_scale, {}}, qh, kh, sc)));
-    SQHOI_RETURN_IF_ERROR(ref::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, int8_t>({1, lq, lk, dh}, {a.score_scale, {}}, qh, kh, sc)));
+    SQHOI_RETURN_IF_ERROR(kernels::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
     const ref::MatrixSlices<const Prob> ph{probs, scores_bytes, lk, 0, 0};
     const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
     const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
-    SQHOI_RETURN_IF_ERROR((ref::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
   }
   return Status::Ok();
 }
@@ -172,9 +177,9 @@ int16_t OpOutput(const Plan& p, const Op& op) {
   return kNoTensor;
 }
 
-Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid) {
+Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
   switch (op.kind) {
-    case OpKind::kConv: return RunConv(p, p.convs[op.index], arena);
+    case OpKind::kConv: return RunConv(p, op.index, arena, context);
     case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
     case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
     case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
@@ -185,6 +190,47 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid) {
     case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
   }
   return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
+}
+
+namespace {
+
+constexpr int64_t Align64(int64_t n) { return (n + 63) / 64 * 64; }
+
+bool InBlob(const Plan& p, int16_t tensor) { return tensor == kNoTensor || p.tensors[tensor].region != Region::kArena; }
+
+}  // namespace
+
+int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
+  int64_t bytes = Align64(int64_t{plan.convs.size} * int64_t{sizeof(kernels::PackedConv2dFilter)});
+  for (int32_t i = 0; i < plan.convs.size; ++i)
+    bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
+  return bytes;
+}
+
+Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
+                       const kernels::PackedConv2dFilter** packed) {
+  if (packed == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: null output");
+  const int64_t need = PackedConvFiltersBytes(p, variant);
+  if (buffer == nullptr || reinterpret_cast<uintptr_t>(buffer) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: buffer null or not 64-byte aligned");
+  if (buffer_bytes < need)
+    return Status::Error(StatusCode::kBufferTooSmall, "PackConvFilters: buffer smaller than PackedConvFiltersBytes",
+                         need, buffer_bytes);
+  auto* entries = static_cast<kernels::PackedConv2dFilter*>(buffer);
+  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{p.convs.size} * int64_t{sizeof(*entries)});
+  for (int32_t i = 0; i < p.convs.size; ++i) {
+    const ConvOp& c = p.convs[i];
+    entries[i] = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's filter
+    if (!InBlob(p, c.weights) || !InBlob(p, c.bias)) continue;
+    const TensorDesc& w = p.tensors[c.weights];
+    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, w.shape);
+    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, c.weights), w.shape},
+                                                    Bias(p, nullptr, c.bias), p.tensors[c.input].q.zero_point, next,
+                                                    bytes, &entries[i]));
+    next += Align64(bytes);
+  }
+  *packed = entries;
+  return Status::Ok();
 }
 
 }  // namespace sqhoi

@@ -2,6 +2,7 @@
 // kernels/dispatch.hpp, the one place that picks the SIMD variant (same bits as ref).
 #pragma once
 
+#include "kernels/dispatch.hpp"
 #include "kernels/status.hpp"
 #include "runtime/plan.hpp"
 
@@ -19,9 +20,27 @@ inline uint8_t* ArenaBytes(const Plan& plan, uint8_t* arena, int16_t index) {
 // The tensor an op writes (its main output), for observers and parity.
 int16_t OpOutput(const Plan& plan, const Op& op);
 
+// Optional kernel resources of RunOp (each may be null): a parallel-for that
+// splits conv output pixels into tasks, and conv filters packed ahead of
+// time (PackConvFilters; entry i belongs to plan.convs[i]). Same bits either way.
+struct KernelContext {
+  const kernels::ParallelFor* parallel = nullptr;
+  const kernels::PackedConv2dFilter* packed_convs = nullptr;
+};
+
 // Runs one op of a validated plan; `valid` is the clip's present frame count
 // (used by attention masks only).
-Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid);
+Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context = {});
+
+// Bytes PackConvFilters needs: plan.convs.size PackedConv2dFilter entries,
+// then every conv filter in `variant`'s packed layout, each 64-byte aligned.
+int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant);
+
+// Packs every conv filter of a validated plan whose weights and bias are in
+// the blob for `variant` into `buffer` (64-byte aligned); *packed = the
+// entries. Filters in the arena (none today) keep their plan layout.
+Status PackConvFilters(const Plan& plan, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
+                       const kernels::PackedConv2dFilter** packed);
 
 // The number of leading keys visible under `mask` with `valid` frames (every
 // mask kind is "keys < VisibleKeys", plus the window rule for kBlock).

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "kernels/dispatch.hpp"
 #include "kernels/status.hpp"
 #include "runtime/geometry/hand_object.hpp"
 #include "runtime/plan.hpp"
@@ -76,6 +77,16 @@ class Runtime {
   Status infer_clip(const int8_t* features, int32_t valid, Result* result);
 
   void set_observer(OpObserver observer) { observer_ = observer; }
+
+  // Optional: convs split their output pixels over `parallel` (copied; its
+  // ctx must outlive its use). Bit-identical to one thread; the runtime
+  // allocates nothing either way. A default ParallelFor{} = one thread.
+  void set_parallel_for(const kernels::ParallelFor& parallel) { parallel_ = parallel; }
+  // Optional, after Init: every conv filter repacked for the active kernel
+  // variant into `buffer` (64-byte aligned, >= PackedConvFiltersBytes(plan,
+  // ActiveKernelVariant()), runtime/dispatch.hpp) and used from then on;
+  // Init forgets it. nullptr: back to the plan's filters.
+  Status set_packed_filters(void* buffer, int64_t bytes);
   bool initialized() const { return plan_ != nullptr; }
   int64_t frame_count() const { return count_; }
   int32_t valid_frames() const;
@@ -93,6 +104,8 @@ class Runtime {
   uint8_t* arena_ = nullptr;
   int64_t count_ = 0;
   OpObserver observer_;
+  kernels::ParallelFor parallel_;
+  const kernels::PackedConv2dFilter* packed_convs_ = nullptr;
 };
 
 }  // namespace sqhoi

@@ -87,6 +87,8 @@ struct NeonDot {
 
 }  // namespace
 
-void Conv2dNeonDot(const ConvJob& job) { RunConv<NeonDot>(job); }
+void Conv2dNeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end) {
+  RunConv<NeonDot>(job, pixel_begin, pixel_end);
+}
 
 }  // namespace sqhoi::simd

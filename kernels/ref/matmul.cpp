@@ -19,10 +19,11 @@ Status CheckSlices(const MatrixSlices<T>& s, int32_t heads, int32_t rows, int32_
   return Status::Ok();
 }
 
-// b_transposed: B is [N][K] (A * B^T), else [K][N] (A * B).
+}  // namespace
+
 template <typename TA, typename TC>
-Status MatMul(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q, const MatrixSlices<const TA>& a,
-              const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
+Status ValidateMatMul(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q, const MatrixSlices<const TA>& a,
+                      const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
   if (sh.heads < 1 || sh.m < 1 || sh.n < 1 || sh.k < 1)
     return Status::Error(StatusCode::kInvalidArgument, "matmul: heads, m, n and k must be >= 1");
   SQHOI_RETURN_IF_ERROR(CheckSlices(a, sh.heads, sh.m, sh.k, "matmul: A slices (null, row stride < k, or beyond size)"));
@@ -37,7 +38,16 @@ Status MatMul(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q, co
   const int64_t bound = int64_t{sh.k} * MaxAbsOffset<TA>(a.zero_point) * MaxAbsOffset<int8_t>(b.zero_point);
   if (bound > kAccumulatorMax)
     return Status::Error(StatusCode::kUnsupported, "matmul: accumulator bound exceeds int32 (k too large)", kAccumulatorMax, bound);
+  return Status::Ok();
+}
 
+namespace {
+
+// b_transposed: B is [N][K] (A * B^T), else [K][N] (A * B).
+template <typename TA, typename TC>
+Status MatMul(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q, const MatrixSlices<const TA>& a,
+              const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
+  SQHOI_RETURN_IF_ERROR((ValidateMatMul<TA, TC>(b_transposed, sh, q, a, b, c)));
   for (int32_t h = 0; h < sh.heads; ++h) {
     const TA* ah = a.data + int64_t{h} * a.head_stride;
     const int8_t* bh = b.data + int64_t{h} * b.head_stride;
@@ -74,6 +84,9 @@ Status MatMulAB(const MatMulShape& shape, const MatMulQuant& quant, const Matrix
 }
 
 #define SQHOI_INSTANTIATE_MATMUL(TA, TC)                                                                 \
+  template Status ValidateMatMul<TA, TC>(bool, const MatMulShape&, const MatMulQuant&,                    \
+                                         const MatrixSlices<const TA>&, const MatrixSlices<const int8_t>&, \
+                                         const MatrixSlices<TC>&);                                         \
   template Status MatMulABt<TA, TC>(const MatMulShape&, const MatMulQuant&, const MatrixSlices<const TA>&, \
                                     const MatrixSlices<const int8_t>&, const MatrixSlices<TC>&);           \
   template Status MatMulAB<TA, TC>(const MatMulShape&, const MatMulQuant&, const MatrixSlices<const TA>&,  \

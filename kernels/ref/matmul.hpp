@@ -48,6 +48,12 @@ struct MatMulQuant {
   ActivationRange activation;
 };
 
+// Every check of MatMulABt (b_transposed) / MatMulAB without computing: the
+// one validation the variants of kernels/dispatch.hpp share.
+template <typename TA, typename TC>
+Status ValidateMatMul(bool b_transposed, const MatMulShape& shape, const MatMulQuant& quant,
+                      const MatrixSlices<const TA>& a, const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);
+
 template <typename TA, typename TC>
 Status MatMulABt(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
                  const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);

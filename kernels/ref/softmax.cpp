@@ -65,9 +65,10 @@ void SoftmaxRow(const Requantizer& scale, const SoftmaxMask& mask, KeyRange rang
   }
 }
 
-template <typename In, typename Out, int kOutFracBits>
-Status SoftmaxImpl(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-                   const In* input, Out* output) {
+}  // namespace
+
+Status ValidateSoftmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
+                       const void* input, const void* output) {
   if (input == nullptr || output == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "softmax: null input or output");
   if (dims.batches <= 0 || dims.queries <= 0 || dims.keys <= 0)
@@ -88,6 +89,16 @@ Status SoftmaxImpl(const SoftmaxParams& params, const SoftmaxMask& mask, const S
     return Status::Error(StatusCode::kInvalidArgument,
                          "softmax: logit_scale needs multiplier > 0 and shift in [-31, 30]", 0,
                          s.shift);
+  return Status::Ok();
+}
+
+namespace {
+
+template <typename In, typename Out, int kOutFracBits>
+Status SoftmaxImpl(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
+                   const In* input, Out* output) {
+  SQHOI_RETURN_IF_ERROR(ValidateSoftmax(params, mask, dims, input, output));
+  const Requantizer& s = params.logit_scale;
   for (int32_t b = 0; b < dims.batches; ++b) {
     for (int32_t q = 0; q < dims.queries; ++q) {
       const int64_t row = (int64_t{b} * dims.queries + q) * dims.keys;

@@ -45,6 +45,10 @@ struct SoftmaxDims {
 // Softmax recomputes exp in its second pass: no scratch. Kept for the plan.
 constexpr int64_t SoftmaxScratchBytes(const SoftmaxDims&) { return 0; }
 
+// Every check of Softmax without computing (shared with kernels/dispatch.hpp).
+Status ValidateSoftmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
+                       const void* input, const void* output);
+
 Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
                const int8_t* input, int16_t* output);
 Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,

@@ -4,7 +4,8 @@
 // unit per ISA; everything is in an anonymous namespace so each copy is
 // compiled with its own -m flags and never merged with another (no ODR link).
 //
-// Per block of <= kChannelBlock output channels and group of 4 output pixels:
+// Per block of <= kChannelBlock output channels and group of 4 output pixels
+// of the range [pixel_begin, pixel_end):
 //   1. gather each pixel's K = K_h*K_w*C_in window into a contiguous row
 //      (OHWI makes a filter row contiguous in the same order), encoded by
 //      Isa::Encode and padded with the encoded pad pixel;
@@ -89,7 +90,7 @@ void GatherWindow(const ConvJob& j, int64_t p, const typename Isa::Elem* pad_pix
 }
 
 template <class Isa>
-void RunConv(const ConvJob& j) {
+void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
   using Elem = typename Isa::Elem;
   const int32_t depth = j.k_h * j.k_w * j.in_c;
   const int32_t stride = RoundUp(depth, Isa::kDepthAlign);
@@ -104,12 +105,11 @@ void RunConv(const ConvJob& j) {
   for (int r = 0; r < 4; ++r)  // depth padding: multiplied by zero weights, but defined
     for (int32_t t = depth; t < stride; ++t) rows[r * stride + t] = 0;
 
-  const int64_t pixels = int64_t{j.batches} * j.out_h * j.out_w;
   for (int32_t c0 = 0; c0 < j.out_c; c0 += kChannelBlock) {
     const int32_t cb = j.out_c - c0 < kChannelBlock ? j.out_c - c0 : kChannelBlock;
     PrepareBlock<Isa>(j, depth, c0, cb, blk);
-    for (int64_t p0 = 0; p0 < pixels; p0 += 4) {
-      const int nr = pixels - p0 < 4 ? static_cast<int>(pixels - p0) : 4;
+    for (int64_t p0 = pixel_begin; p0 < pixel_end; p0 += 4) {
+      const int nr = pixel_end - p0 < 4 ? static_cast<int>(pixel_end - p0) : 4;
       const Elem* a[4];
       for (int r = 0; r < 4; ++r) {
         if (r < nr) GatherWindow<Isa>(j, p0 + r, pad_pixel, rows + r * stride);

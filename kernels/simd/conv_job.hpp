@@ -58,9 +58,11 @@ struct PackedConvJob {
 void Conv2dAvx512VnniPacked(const PackedConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 
 // Each variant computes exactly sqhoi::ref::Conv2d on a job that passed
-// ref::ValidateConv2d and has K <= kMaxDepth.
-void Conv2dAvx512Vnni(const ConvJob& job);
-void Conv2dAvx2(const ConvJob& job);
-void Conv2dNeonDot(const ConvJob& job);
+// ref::ValidateConv2d and has K <= kMaxDepth, for the output pixels (flat
+// index over batch, row, column) [pixel_begin, pixel_end); disjoint ranges
+// may run on different threads.
+void Conv2dAvx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+void Conv2dAvx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+void Conv2dNeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 
 }  // namespace sqhoi::simd

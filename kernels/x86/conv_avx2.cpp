@@ -116,6 +116,8 @@ struct Avx2 {
 
 }  // namespace
 
-void Conv2dAvx2(const ConvJob& job) { RunConv<Avx2>(job); }
+void Conv2dAvx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end) {
+  RunConv<Avx2>(job, pixel_begin, pixel_end);
+}
 
 }  // namespace sqhoi::simd

@@ -62,6 +62,8 @@ struct Avx512Vnni {
 
 }  // namespace
 
-void Conv2dAvx512Vnni(const ConvJob& job) { RunConv<Avx512Vnni>(job); }
+void Conv2dAvx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end) {
+  RunConv<Avx512Vnni>(job, pixel_begin, pixel_end);
+}
 
 }  // namespace sqhoi::simd

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -17,6 +19,8 @@
 #include "kernels/dispatch.hpp"
 #include "kernels/ref/conv2d.hpp"
 #include "kernels/ref/fully_connected.hpp"
+#include "kernels/ref/fixed_point_math.hpp"
+#include "kernels/ref/softmax_params.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
@@ -127,6 +131,16 @@ struct PackedFilter {
   }
 };
 
+// kernels::Conv2d, optionally with a ParallelFor.
+Status CallConvDispatch(const ConvCase& c, std::vector<int8_t>& out, const ParallelFor* parallel = nullptr) {
+  const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
+                        TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        const ref::Conv2dResidual* residual, TensorView<int8_t> output) {
+    return kernels::Conv2d(params, quant, input, filter, bias, residual, output, parallel);
+  };
+  return CallConv(c, out, conv);
+}
+
 Status CallConvPacked(const ConvCase& c, const PackedConv2dFilter& packed, std::vector<int8_t>& out,
                       const ParallelFor* parallel) {
   const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
@@ -145,22 +159,25 @@ void ExpectSameOutput(const std::vector<int8_t>& want, const std::vector<int8_t>
                                          << c.Describe();
 }
 
-// kernels::Conv2d, and Conv2dPacked on a filter packed for the active
-// variant on one and on three threads, all equal ref::Conv2d.
+// kernels::Conv2d and Conv2dPacked (filter packed for the active variant),
+// each on one and on three threads, all equal ref::Conv2d.
 void ExpectConvMatchesReference(const ConvCase& c) {
   std::vector<int8_t> want, got;
   const Status sw = CallConv(c, want, ref::Conv2d);
-  const Status sg = CallConv(c, got, kernels::Conv2d);
+  const Status sg = CallConvDispatch(c, got);
   ASSERT_TRUE(sw.ok()) << sw.message << " in " << c.Describe();
   ASSERT_TRUE(sg.ok()) << sg.message << " in " << c.Describe();
   ExpectSameOutput(want, got, c, "Conv2d");
+  tools::StdThreadParallelFor threads(3);
+  const ParallelFor parallel = threads.get();
+  const Status s3 = CallConvDispatch(c, got, &parallel);
+  ASSERT_TRUE(s3.ok()) << s3.message << " in " << c.Describe();
+  ExpectSameOutput(want, got, c, "Conv2d on 3 threads");
   const PackedFilter pf(c, ActiveKernelVariant());
   ASSERT_TRUE(pf.status.ok()) << pf.status.message << " in " << c.Describe();
   const Status sp = CallConvPacked(c, pf.packed, got, nullptr);
   ASSERT_TRUE(sp.ok()) << sp.message << " in " << c.Describe();
   ExpectSameOutput(want, got, c, "Conv2dPacked");
-  tools::StdThreadParallelFor threads(3);
-  const ParallelFor parallel = threads.get();
   const Status st = CallConvPacked(c, pf.packed, got, &parallel);
   ASSERT_TRUE(st.ok()) << st.message << " in " << c.Describe();
   ExpectSameOutput(want, got, c, "Conv2dPacked on 3 threads");
@@ -227,6 +244,114 @@ TEST_P(Variant, Conv2dMatchesReferenceOnResNet18Geometries) {
   }
 }
 
+// Past the packed kernel's blocking: more pixels than one super-tile of
+// gathered windows (96 KiB / row bytes), pixel counts off the 6-pixel tile,
+// channel counts off the 64-channel group and the 16-lane block, the conv1
+// stem (K = 147); the ParallelFor splits (1, 2, 3, 7 threads) all agree.
+TEST_P(Variant, Conv2dPackedAcrossSuperTilesChannelGroupsAndThreadCounts) {
+  struct Geometry {
+    int32_t h, w, cin, cout, k, stride, pad;
+  };
+  const Geometry geometries[] = {{20, 21, 64, 97, 3, 1, 1},  {45, 47, 3, 64, 7, 2, 3}, {13, 13, 1, 130, 1, 1, 0},
+                                 {17, 9, 16, 48, 3, 1, 0},   {2, 2, 600, 5, 3, 1, 1},  {31, 30, 128, 81, 1, 2, 0}};
+  std::mt19937_64 rng(78);
+  for (const Geometry& g : geometries) {
+    ConvCase c;
+    c.h = g.h, c.w = g.w, c.cin = g.cin, c.cout = g.cout, c.kh = c.kw = g.k, c.stride_h = c.stride_w = g.stride;
+    c.pad = {g.pad, g.pad, g.pad, g.pad};
+    FillData(rng, c);
+    ExpectConvMatchesReference(c);
+    std::vector<int8_t> want, got;
+    ASSERT_TRUE(CallConv(c, want, ref::Conv2d).ok());
+    const PackedFilter pf(c, ActiveKernelVariant());
+    ASSERT_TRUE(pf.status.ok()) << pf.status.message;
+    for (int32_t n : {1, 2, 7}) {
+      tools::StdThreadParallelFor threads(n);
+      const ParallelFor parallel = threads.get();
+      ASSERT_TRUE(CallConvPacked(c, pf.packed, got, &parallel).ok());
+      ExpectSameOutput(want, got, c, "Conv2dPacked, threads 1/2/7");
+      ASSERT_TRUE(CallConvDispatch(c, got, &parallel).ok());
+      ExpectSameOutput(want, got, c, "Conv2d, threads 1/2/7");
+    }
+  }
+}
+
+// A filter packed for AVX-512 VNNI still gives the reference bits when
+// another variant is active (it then runs on the original filter).
+TEST_P(Variant, Conv2dPackedForAnotherVariantFallsBackToTheOriginalFilter) {
+  std::mt19937_64 rng(79);
+  ConvCase c;
+  c.h = 7, c.w = 6, c.cin = 33, c.cout = 20, c.kh = c.kw = 3, c.pad = {1, 1, 1, 1};
+  FillData(rng, c);
+  const PackedFilter pf(c, KernelVariant::kAvx512Vnni);
+  ASSERT_TRUE(pf.status.ok()) << pf.status.message;
+  EXPECT_NE(pf.packed.weights, nullptr);
+  std::vector<int8_t> want, got;
+  ASSERT_TRUE(CallConv(c, want, ref::Conv2d).ok());
+  ASSERT_TRUE(CallConvPacked(c, pf.packed, got, nullptr).ok());
+  ExpectSameOutput(want, got, c, "Conv2dPacked (VNNI layout)");
+}
+
+TEST(PackConv2dFilter, LayoutSizeAndErrorsNameWhatIsWrong) {
+  const Shape shape = MakeShape(17, 3, 3, 5);  // 2 blocks of 16 channels, K = 45 -> 12 steps of 4
+  EXPECT_EQ(PackedConv2dFilterBytes(KernelVariant::kAvx512Vnni, shape), 2 * 12 * 64 + 2 * 16 * 4);
+  EXPECT_EQ(PackedConv2dFilterBytes(KernelVariant::kScalar, shape), 0);
+  EXPECT_EQ(PackedConv2dFilterBytes(KernelVariant::kAvx512Vnni, MakeShape(17, 3, 5)), 0);
+  std::vector<int8_t> filter(17 * 45);
+  for (size_t i = 0; i < filter.size(); ++i) filter[i] = static_cast<int8_t>(i % 255 - 127);
+  std::vector<int32_t> bias(17, 1000);
+  alignas(64) static uint8_t buffer[4096];
+  PackedConv2dFilter packed;
+  ASSERT_TRUE(PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape}, {bias.data(), MakeShape(17)}, -5,
+                               buffer, sizeof(buffer), &packed).ok());
+  // Channel 16 lands in block 1, lane 0; depth 44 in step 11, byte 0; padding is zero.
+  const int8_t* w = packed.weights;
+  EXPECT_EQ(w[(1 * 12 + 11) * 64 + 0 * 4 + 0], filter[16 * 45 + 44]);
+  EXPECT_EQ(w[(0 * 12 + 2) * 64 + 3 * 4 + 1], filter[3 * 45 + 9]);
+  EXPECT_EQ(w[(1 * 12 + 11) * 64 + 0 * 4 + 1], 0);
+  EXPECT_EQ(w[(1 * 12 + 0) * 64 + 1 * 4 + 0], 0);
+  int64_t sum_w = 0;
+  for (int k = 0; k < 45; ++k) sum_w += filter[5 * 45 + k];
+  EXPECT_EQ(packed.bias_corr[5], 1000 - (128 - 5) * sum_w);
+  EXPECT_EQ(packed.bias_corr[20], 0);
+
+  const Status small = PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape}, {bias.data(), MakeShape(17)},
+                                        0, buffer, 100, &packed);
+  EXPECT_EQ(small.code, StatusCode::kBufferTooSmall);
+  EXPECT_EQ(small.expected, 2 * 12 * 64 + 2 * 16 * 4);
+  EXPECT_EQ(small.found, 100);
+  const Status misaligned = PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape},
+                                             {bias.data(), MakeShape(17)}, 0, buffer + 1, 4000, &packed);
+  EXPECT_STREQ(misaligned.message, "PackConv2dFilter: buffer null or not 64-byte aligned");
+  const Status bad_bias = PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape},
+                                           {bias.data(), MakeShape(16)}, 0, buffer, sizeof(buffer), &packed);
+  EXPECT_STREQ(bad_bias.message, "PackConv2dFilter: bias shape must be [C_out]");
+  EXPECT_EQ(PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape}, {}, 128, buffer, sizeof(buffer), &packed)
+                .code,
+            StatusCode::kInvalidArgument);
+  // No layout for the scalar variant: no buffer needed, the original is used.
+  ASSERT_TRUE(PackConv2dFilter(KernelVariant::kScalar, {filter.data(), shape}, {}, 0, nullptr, 0, &packed).ok());
+  EXPECT_EQ(packed.weights, nullptr);
+  EXPECT_EQ(packed.filter.data, filter.data());
+}
+
+TEST_P(Variant, Conv2dPackedRejectsAnotherInputZeroPoint) {
+  std::mt19937_64 rng(80);
+  ConvCase c;
+  c.h = 4, c.w = 4, c.cin = 8, c.cout = 4, c.kh = c.kw = 3;
+  FillData(rng, c);
+  const PackedFilter pf(c, ActiveKernelVariant());
+  ASSERT_TRUE(pf.status.ok());
+  const int32_t packed_zp = c.zp_in;
+  c.zp_in = packed_zp == 0 ? 1 : 0;
+  std::vector<int8_t> got;
+  const Status s = CallConvPacked(c, pf.packed, got, nullptr);
+  EXPECT_EQ(s.code, StatusCode::kInvalidArgument);
+  EXPECT_STREQ(s.message, "conv2d packed: input zero point differs from the packed one");
+  EXPECT_EQ(s.expected, packed_zp);
+  EXPECT_EQ(s.found, c.zp_in);
+}
+
 // 1x1 convs whose accumulators, by construction, hit exact rounding ties of
 // both roundings (high-mul ties toward +inf, divide-by-POT ties away from
 // zero) and saturate in the left shift: every input value, weights +-1,
@@ -281,7 +406,7 @@ TEST_P(Variant, Conv2dReturnsTheReferenceErrors) {
   // Accumulator bound exceeded by one bias step; then a wrong output height.
   c.bias[2] = static_cast<int32_t>(INT32_MAX - int64_t{72} * ref::MaxAbsOffset<int8_t>(c.zp_in) * 128 + 1);
   c.use_bias = true;
-  const Status sw = CallConv(c, want, ref::Conv2d), sg = CallConv(c, got, kernels::Conv2d);
+  const Status sw = CallConv(c, want, ref::Conv2d), sg = CallConvDispatch(c, got);
   EXPECT_EQ(sg.code, StatusCode::kUnsupported);
   EXPECT_EQ(sg.code, sw.code);
   EXPECT_STREQ(sg.message, sw.message);
@@ -368,6 +493,207 @@ TEST_P(Variant, FullyConnectedReturnsTheReferenceErrors) {
   const Status sw = CallFc(c, want, ref::FullyConnected), sg = CallFc(c, got, kernels::FullyConnected);
   EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(sg.message, sw.message);
+}
+
+// ---- Attention matmuls ------------------------------------------------------
+
+template <typename T>
+T RandomElem(std::mt19937_64& rng) {
+  const int32_t lo = std::numeric_limits<T>::min(), hi = std::numeric_limits<T>::max();
+  const int32_t r = Uniform(rng, 0, 7);  // extremes one time in four
+  return static_cast<T>(r == 0 ? lo : r == 1 ? hi : Uniform(rng, lo, hi));
+}
+
+struct MatMulCase {
+  MatMulShape shape;
+  MatMulQuant quant;
+  int32_t a_row = 0, a_head = 0, b_row = 0, b_head = 0, c_row = 0, c_head = 0;
+  int32_t zp_a = 0, zp_b = 0, zp_c = 0;
+};
+
+// Strided heads (row stride past the columns, heads interleaved or apart),
+// edge zero points, random or tie-making requantization, sub-range clamps.
+template <typename TA, typename TC>
+MatMulCase RandomMatMul(std::mt19937_64& rng, bool b_transposed, int32_t m, int32_t n, int32_t k) {
+  MatMulCase c;
+  c.shape = {Uniform(rng, 1, 3), m, n, k};
+  const int32_t b_rows = b_transposed ? n : k, b_cols = b_transposed ? k : n;
+  c.a_row = k + Uniform(rng, 0, 5), c.a_head = c.a_row * m + Uniform(rng, 0, 3);
+  c.b_row = b_cols + Uniform(rng, 0, 5), c.b_head = c.b_row * b_rows + Uniform(rng, 0, 3);
+  c.c_row = n + Uniform(rng, 0, 5), c.c_head = c.c_row * m + Uniform(rng, 0, 3);
+  if constexpr (std::is_same_v<TA, int16_t>)
+    c.zp_a = Uniform(rng, 0, 5) == 0 ? Uniform(rng, -300, 300) : 0;  // non-zero: the ref fallback
+  else
+    c.zp_a = RandomZeroPoint(rng, std::numeric_limits<TA>::min(), std::numeric_limits<TA>::max());
+  c.zp_b = RandomZeroPoint(rng);
+  c.zp_c = RandomZeroPoint(rng, std::numeric_limits<TC>::min(), std::numeric_limits<TC>::max());
+  const double typical = std::sqrt(static_cast<double>(k)) * (std::is_same_v<TA, int16_t> ? 9000.0 : 90.0) * 90.0;
+  c.quant.output = Uniform(rng, 0, 3) == 0 ? Requantizer{1 << 30, -Uniform(rng, 0, 12)}  // exact halves: ties
+                                           : testing_util::RandomRequantizer(rng, typical);
+  const int32_t lo = std::numeric_limits<TC>::min(), hi = std::numeric_limits<TC>::max();
+  switch (Uniform(rng, 0, 2)) {
+    case 0: c.quant.activation = {lo, hi}; break;
+    case 1: c.quant.activation = {c.zp_c, hi}; break;
+    default: {
+      const int32_t x = Uniform(rng, lo, hi), y = Uniform(rng, lo, hi);
+      c.quant.activation = {std::min(x, y), std::max(x, y)};
+    }
+  }
+  return c;
+}
+
+template <typename TA, typename TC>
+void ExpectMatMulMatchesReference(std::mt19937_64& rng, bool b_transposed, const MatMulCase& mc) {
+  const MatMulShape& sh = mc.shape;
+  std::vector<TA> a(static_cast<size_t>(mc.a_head) * sh.heads);
+  for (auto& x : a) x = RandomElem<TA>(rng);
+  const std::vector<int8_t> b = RandomInt8(rng, static_cast<size_t>(mc.b_head) * sh.heads);
+  std::vector<TC> want(static_cast<size_t>(mc.c_head) * sh.heads, TC{7}), got(want);
+  const MatrixSlices<const TA> as{a.data(), static_cast<int64_t>(a.size()), mc.a_row, mc.a_head, mc.zp_a};
+  const MatrixSlices<const int8_t> bs{b.data(), static_cast<int64_t>(b.size()), mc.b_row, mc.b_head, mc.zp_b};
+  const MatrixSlices<TC> cw{want.data(), static_cast<int64_t>(want.size()), mc.c_row, mc.c_head, mc.zp_c};
+  const MatrixSlices<TC> cg{got.data(), static_cast<int64_t>(got.size()), mc.c_row, mc.c_head, mc.zp_c};
+  const Status sw = b_transposed ? ref::MatMulABt<TA, TC>(sh, mc.quant, as, bs, cw) : ref::MatMulAB<TA, TC>(sh, mc.quant, as, bs, cw);
+  const Status sg = b_transposed ? kernels::MatMulABt<TA, TC>(sh, mc.quant, as, bs, cg)
+                                 : kernels::MatMulAB<TA, TC>(sh, mc.quant, as, bs, cg);
+  ASSERT_EQ(sw.code, sg.code) << sw.message << " / " << sg.message;
+  ASSERT_STREQ(sw.message, sg.message);
+  for (size_t i = 0; i < want.size(); ++i)  // untouched gaps between rows and heads must stay 7 too
+    ASSERT_EQ(int{got[i]}, int{want[i]}) << (b_transposed ? "ABt" : "AB") << " element " << i << " of heads "
+                                         << sh.heads << " m " << sh.m << " n " << sh.n << " k " << sh.k << " zp "
+                                         << mc.zp_a << "," << mc.zp_b << "," << mc.zp_c;
+}
+
+template <typename TA, typename TC>
+void MatMulRandomSuite(uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    const bool bt = i % 2 == 0;
+    const int32_t m = Uniform(rng, 1, 20), n = Uniform(rng, 1, 70), k = Uniform(rng, 1, bt ? 130 : 150);
+    ExpectMatMulMatchesReference<TA, TC>(rng, bt, RandomMatMul<TA, TC>(rng, bt, m, n, k));
+  }
+}
+
+TEST_P(Variant, MatMulInt8AMatchesReference) {
+  MatMulRandomSuite<int8_t, int8_t>(81, 120);
+  MatMulRandomSuite<int8_t, int16_t>(82, 60);
+}
+TEST_P(Variant, MatMulUInt8AMatchesReference) {
+  MatMulRandomSuite<uint8_t, int8_t>(83, 80);
+  MatMulRandomSuite<uint8_t, int16_t>(84, 40);
+}
+TEST_P(Variant, MatMulInt16AMatchesReference) {
+  MatMulRandomSuite<int16_t, int8_t>(85, 80);
+  MatMulRandomSuite<int16_t, int16_t>(86, 40);
+}
+
+// The model's attention shapes (d_head 64, up to 257 tokens), shapes past
+// the stack limits (reference fallback), and identical errors.
+TEST_P(Variant, MatMulModelShapesLimitsAndErrorsMatchReference) {
+  std::mt19937_64 rng(87);
+  const int32_t shapes[][3] = {{129, 129, 64}, {9, 9, 64}, {257, 257, 64}, {5, 1100, 40}, {3, 2100, 8}, {2, 4, 5000}};
+  for (const auto& s : shapes) {
+    ExpectMatMulMatchesReference<int8_t, int8_t>(rng, true, RandomMatMul<int8_t, int8_t>(rng, true, s[0], s[1], s[2]));
+    ExpectMatMulMatchesReference<int16_t, int8_t>(rng, false, RandomMatMul<int16_t, int8_t>(rng, false, s[0], s[2], s[1] < 257 ? s[1] : 257));
+    ExpectMatMulMatchesReference<uint8_t, int8_t>(rng, false, RandomMatMul<uint8_t, int8_t>(rng, false, s[0], s[2], s[1]));
+  }
+  MatMulCase bad = RandomMatMul<int8_t, int8_t>(rng, true, 3, 4, 5);
+  bad.c_row = 2;  // row stride below n
+  ExpectMatMulMatchesReference<int8_t, int8_t>(rng, true, bad);
+  MatMulCase too_deep = RandomMatMul<int16_t, int8_t>(rng, false, 1, 2, 300);  // bound: 300 * 32768 * 255 > 2^31
+  ExpectMatMulMatchesReference<int16_t, int8_t>(rng, false, too_deep);
+}
+
+// ---- Softmax ------------------------------------------------------------------
+
+// Random rows of every input/output type: scales from 2^-12 to 16 logits per
+// input unit (exps flushing to zero, single-key saturation at the output
+// maximum), ties, extremes of the input type, and every mask rule.
+template <typename In, typename Out>
+void ExpectSoftmaxMatchesReference(uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    ref::SoftmaxDims dims{Uniform(rng, 1, 3), Uniform(rng, 1, 9), Uniform(rng, 1, 140)};
+    if (i % 17 == 0) dims.keys = 16 * Uniform(rng, 1, 4);  // whole vectors
+    const size_t n = static_cast<size_t>(dims.batches) * dims.queries * dims.keys;
+    std::vector<In> in(n);
+    const int32_t spread = Uniform(rng, 0, 3) == 0 ? 3 : std::numeric_limits<In>::max();  // small spread: many ties
+    for (auto& x : in) {
+      if constexpr (std::is_same_v<In, int32_t>)
+        x = Uniform(rng, 0, 7) == 0 ? (Uniform(rng, 0, 1) ? INT32_MAX : INT32_MIN) : Uniform(rng, -spread, spread);
+      else
+        x = Uniform(rng, 0, 7) == 0 ? RandomElem<In>(rng) : static_cast<In>(Uniform(rng, -spread, spread));
+    }
+    ref::SoftmaxParams params;
+    ASSERT_TRUE(ref::MakeSoftmaxParams(std::exp2(static_cast<float>(Uniform(rng, -120, 35)) / 10.0f) /
+                                           (std::is_same_v<In, int32_t> ? 65536.0f : 1.0f),
+                                       1.0f, &params).ok());
+    std::vector<uint8_t> present(static_cast<size_t>(dims.keys));
+    for (auto& p : present) p = static_cast<uint8_t>(Uniform(rng, 0, 3) != 0);
+    ref::SoftmaxMask mask;
+    if (Uniform(rng, 0, 2) == 0) mask.key_present = present.data();
+    if (Uniform(rng, 0, 2) == 0) mask.valid_keys = Uniform(rng, 0, dims.keys + 2);
+    if (Uniform(rng, 0, 3) == 0) mask.window = Uniform(rng, 0, dims.keys / dims.queries);
+    std::vector<Out> want(n, Out{3}), got(n, Out{5});
+    const Status sw = ref::Softmax(params, mask, dims, in.data(), want.data());
+    const Status sg = kernels::Softmax(params, mask, dims, in.data(), got.data());
+    ASSERT_EQ(sw.code, sg.code);
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    for (size_t e = 0; e < n; ++e)
+      ASSERT_EQ(int64_t{got[e]}, int64_t{want[e]}) << "softmax element " << e << " of " << dims.batches << "x"
+                                                   << dims.queries << "x" << dims.keys << " case " << i;
+  }
+}
+
+TEST_P(Variant, SoftmaxMatchesReferenceForEveryTypeScaleAndMask) {
+  ExpectSoftmaxMatchesReference<int8_t, int16_t>(91, 150);
+  ExpectSoftmaxMatchesReference<int16_t, int16_t>(92, 100);
+  ExpectSoftmaxMatchesReference<int32_t, int16_t>(93, 100);
+  ExpectSoftmaxMatchesReference<int8_t, uint8_t>(94, 100);
+  ExpectSoftmaxMatchesReference<int16_t, uint8_t>(95, 60);
+  ExpectSoftmaxMatchesReference<int32_t, uint8_t>(96, 60);
+}
+
+// The exp step on its own: exact rounding ties of RoundingDivideByPOT64
+// (multiplier 2^30, so diff * m / 2^(31 - shift) lands on halves), the -32
+// logit cut-off, every bit of k/4, and |diff| up to 2^32.
+TEST_P(Variant, SoftmaxExpOfDiffMatchesReferenceOnTiesAndBoundaries) {
+  std::vector<int64_t> diffs;
+  for (int64_t t = 0; t < 300; ++t) diffs.push_back(-t);
+  for (int64_t t = 0; t < 200; ++t) diffs.push_back(-32 - 64 * t), diffs.push_back(-(int64_t{1} << 32) + t);
+  std::mt19937_64 rng(98);
+  for (int t = 0; t < 2000; ++t) diffs.push_back(-static_cast<int64_t>(rng() % (uint64_t{1} << Uniform(rng, 1, 32))));
+  std::vector<Requantizer> scales = {{1 << 30, -5}, {1 << 30, 0}, {1 << 30, -20}, {1 << 30, 30}, {1 << 30, -31}};
+  for (int t = 0; t < 20; ++t) scales.push_back({Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 30)});
+  std::vector<int32_t> got(diffs.size());
+  for (const Requantizer& s : scales) {
+    if (!SoftmaxExpOfDiffForTest(diffs.data(), static_cast<int32_t>(diffs.size()), s, got.data()))
+      GTEST_SKIP() << "no SIMD softmax in this variant";
+    for (size_t i = 0; i < diffs.size(); ++i) {
+      const int64_t scaled = ref::RoundingDivideByPOT64(diffs[i] * s.multiplier, 31 - s.shift);
+      const int32_t want = scaled < INT32_MIN ? 0 : ref::ExpOnNegativeValues(static_cast<int32_t>(scaled));
+      ASSERT_EQ(got[i], want) << "diff " << diffs[i] << " multiplier " << s.multiplier << " shift " << s.shift;
+    }
+  }
+}
+
+TEST_P(Variant, SoftmaxErrorsAndLongRowsMatchReference) {
+  ref::SoftmaxParams params;
+  ASSERT_TRUE(ref::MakeSoftmaxParams(1.0f / 64, 1.0f, &params).ok());
+  std::vector<int8_t> in(5000);
+  std::mt19937_64 rng(97);
+  for (auto& x : in) x = RandomElem<int8_t>(rng);
+  std::vector<int16_t> want(5000), got(5000);
+  ASSERT_TRUE(ref::Softmax(params, {}, {1, 1, 5000}, in.data(), want.data()).ok());  // past the SIMD buffer
+  ASSERT_TRUE(kernels::Softmax(params, {}, {1, 1, 5000}, in.data(), got.data()).ok());
+  EXPECT_EQ(got, want);
+  ref::SoftmaxMask bad;
+  bad.window = 3;
+  const Status sw = ref::Softmax(params, bad, {1, 4, 10}, in.data(), want.data());
+  const Status sg = kernels::Softmax(params, bad, {1, 4, 10}, in.data(), got.data());
+  EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
+  EXPECT_STREQ(sg.message, sw.message);
+  EXPECT_EQ(sg.found, sw.found);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, Variant,
