@@ -7,6 +7,8 @@
 #include "kernels/simd/conv_job.hpp"
 #include "kernels/simd/matmul_job.hpp"
 #include "kernels/simd/softmax_job.hpp"
+#include "kernels/simd/layernorm_job.hpp"
+#include "kernels/ref/fixed_point_math.hpp"
 
 #if defined(__x86_64__)
 #include <cpuid.h>
@@ -463,5 +465,51 @@ SQHOI_SOFTMAX_OVERLOAD(int8_t, uint8_t)
 SQHOI_SOFTMAX_OVERLOAD(int16_t, uint8_t)
 SQHOI_SOFTMAX_OVERLOAD(int32_t, uint8_t)
 #undef SQHOI_SOFTMAX_OVERLOAD
+
+// ---- LayerNorm -----------------------------------------------------------------
+
+namespace {
+
+static_assert(sizeof(Requantizer) == 2 * sizeof(int32_t), "LayerNormJob reads Requantizers as int32 pairs");
+
+// Generic code: the SIMD file calls ref::InvSqrt only through this pointer.
+void InvSqrtForSimd(int64_t v, int32_t* multiplier, int32_t* shift) {
+  const ref::InvSqrtResult r = ref::InvSqrt(v);
+  *multiplier = r.multiplier;
+  *shift = r.shift;
+}
+
+template <typename In, typename Out>
+Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const In* input,
+                         Out* output) {
+  SQHOI_RETURN_IF_ERROR(ref::ValidateLayerNorm(params, dims, input, output));
+#if defined(SQHOI_X86_KERNELS)
+  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+    simd::LayerNormJob j;
+    j.input = input, j.input_int16 = std::is_same_v<In, int16_t>;
+    j.output = output, j.output_int16 = std::is_same_v<Out, int16_t>;
+    j.rows = dims.rows, j.channels = dims.channels, j.eps_term = params.eps_term;
+    j.channel_scale = &params.channel_scale[0].multiplier;
+    j.channel_bias = params.channel_bias;
+    j.inv_sqrt = InvSqrtForSimd;
+    simd::LayerNormAvx512(j);
+    return Status::Ok();
+  }
+#endif
+  return ref::LayerNorm(params, dims, input, output);
+}
+
+}  // namespace
+
+#define SQHOI_LAYERNORM_OVERLOAD(In, Out)                                                                    \
+  Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const In* input, \
+                   Out* output) {                                                                       \
+    return LayerNormDispatch<In, Out>(params, dims, input, output);                                     \
+  }
+SQHOI_LAYERNORM_OVERLOAD(int8_t, int8_t)
+SQHOI_LAYERNORM_OVERLOAD(int16_t, int8_t)
+SQHOI_LAYERNORM_OVERLOAD(int8_t, int16_t)
+SQHOI_LAYERNORM_OVERLOAD(int16_t, int16_t)
+#undef SQHOI_LAYERNORM_OVERLOAD
 
 }  // namespace sqhoi::kernels

@@ -10,8 +10,11 @@
 // constant-initialized atomic; SetKernelVariant overrides it (tests, bench).
 //
 // Conv2d and FullyConnected have SIMD variants for K = K_h*K_w*C_in <= 4608
-// (larger depths run the scalar reference); the other kernels forward to ref.
-// Variants use at most ~45 KiB of stack and no other memory.
+// (larger depths run the scalar reference); Conv2dPacked (filters packed
+// ahead of time, AVX-512 VNNI) is the fast conv path. The attention matmuls,
+// softmax and LayerNorm have AVX-512 variants (active with kAvx512Vnni);
+// pooling and Add forward to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
+// matmul ~80 KiB, softmax 16 KiB; no other memory.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +22,7 @@
 #include "kernels/ref/conv2d.hpp"
 #include "kernels/ref/elementwise.hpp"
 #include "kernels/ref/fully_connected.hpp"
+#include "kernels/ref/layernorm.hpp"
 #include "kernels/ref/matmul.hpp"
 #include "kernels/ref/pool.hpp"
 #include "kernels/ref/softmax.hpp"
@@ -133,7 +137,17 @@ Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, c
 // false (nothing written) if the active variant has no SIMD softmax.
 bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out);
 
-// Pooling, elementwise, LayerNorm: scalar reference for now.
+// LayerNorm: AVX-512 when kAvx512Vnni is active, else ref; same overloads.
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int8_t* input,
+                 int8_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int16_t* input,
+                 int8_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int8_t* input,
+                 int16_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int16_t* input,
+                 int16_t* output);
+
+// Pooling, elementwise: scalar reference for now.
 inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int8_t> input,
                         TensorView<int8_t> output) {
   return ref::MaxPool2d(params, input, output);

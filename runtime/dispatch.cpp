@@ -96,7 +96,7 @@ Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
   params.eps_term = l.eps_term;
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
-  return ref::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.

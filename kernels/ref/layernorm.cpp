@@ -41,9 +41,10 @@ void LayerNormRow(const LayerNormParams& p, const In* in, Out* out) {
   }
 }
 
-template <typename In, typename Out>
-Status LayerNormImpl(const LayerNormParams& params, const LayerNormDims& dims, const In* input,
-                     Out* output) {
+}  // namespace
+
+Status ValidateLayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const void* input,
+                         const void* output) {
   if (input == nullptr || output == nullptr || params.channel_scale == nullptr ||
       params.channel_bias == nullptr)
     return Status::Error(StatusCode::kInvalidArgument,
@@ -65,6 +66,15 @@ Status LayerNormImpl(const LayerNormParams& params, const LayerNormDims& dims, c
       return Status::Error(StatusCode::kInvalidArgument,
                            "layernorm: channel_scale shift out of [-31, 30] at channel", c, r.shift);
   }
+  return Status::Ok();
+}
+
+namespace {
+
+template <typename In, typename Out>
+Status LayerNormImpl(const LayerNormParams& params, const LayerNormDims& dims, const In* input,
+                     Out* output) {
+  SQHOI_RETURN_IF_ERROR(ValidateLayerNorm(params, dims, input, output));
   for (int32_t r = 0; r < dims.rows; ++r) {
     const int64_t offset = int64_t{r} * dims.channels;
     LayerNormRow(params, input + offset, output + offset);

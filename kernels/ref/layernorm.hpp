@@ -36,6 +36,10 @@ struct LayerNormDims {
 
 constexpr int64_t LayerNormScratchBytes(const LayerNormDims&) { return 0; }
 
+// Every check of LayerNorm without computing (shared with kernels/dispatch.hpp).
+Status ValidateLayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const void* input,
+                         const void* output);
+
 Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int8_t* input,
                  int8_t* output);
 Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int16_t* input,
