@@ -472,12 +472,14 @@ namespace {
 
 static_assert(sizeof(Requantizer) == 2 * sizeof(int32_t), "LayerNormJob reads Requantizers as int32 pairs");
 
+#if defined(SQHOI_X86_KERNELS)
 // Generic code: the SIMD file calls ref::InvSqrt only through this pointer.
 void InvSqrtForSimd(int64_t v, int32_t* multiplier, int32_t* shift) {
   const ref::InvSqrtResult r = ref::InvSqrt(v);
   *multiplier = r.multiplier;
   *shift = r.shift;
 }
+#endif
 
 template <typename In, typename Out>
 Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const In* input,
