@@ -343,6 +343,40 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
   return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
 }
 
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int8_t> output) {
+  const Shape& f = weights.filter.shape;
+  if (f.rank != 4 || f[1] != 1 || f[2] != 1)
+    return Status::Error(StatusCode::kInvalidArgument, "fully connected packed: weights must be packed as [N][1][1][K]",
+                         4, f.rank);
+  if (quant.input_zero_point != weights.input_zero_point)
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "fully connected packed: input zero point differs from the packed one", weights.input_zero_point,
+                         quant.input_zero_point);
+  const TensorView<const int8_t> weights2d{weights.filter.data, MakeShape(f[0], f[3])};
+#if defined(SQHOI_X86_KERNELS)
+  if (weights.weights != nullptr && weights.variant == KernelVariant::kAvx512Vnni &&
+      ActiveKernelVariant() == weights.variant && f[3] <= simd::kMaxDepth) {
+    SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights2d, weights.bias, output));
+    simd::PackedConvJob job;  // a 1x1 convolution over a [1][1][M][K] input
+    job.conv.input = input.data;
+    job.conv.in_w = input.shape[0], job.conv.in_c = input.shape[1];
+    job.conv.out_c = f[0];
+    job.conv.out_w = input.shape[0];
+    job.conv.input_zero_point = quant.input_zero_point, job.conv.output_zero_point = quant.output_zero_point;
+    job.conv.requant = &quant.output_requant[0].multiplier;
+    job.conv.min = params.activation.min, job.conv.max = params.activation.max;
+    job.conv.output = output.data;
+    job.weights = weights.weights;
+    job.bias_corr = weights.bias_corr;
+    simd::Conv2dAvx512VnniPacked(job, 0, input.shape[0]);
+    return Status::Ok();
+  }
+#endif
+  return kernels::FullyConnected(params, quant, input, weights2d, weights.bias, output);
+}
+
 // ---- Attention matmuls -------------------------------------------------------
 
 namespace {

@@ -105,6 +105,14 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel = nullptr);
 
+// FullyConnected over weights [N][K] packed as a [N][1][1][K] conv filter
+// (PackConv2dFilter with quant.input_zero_point): the packed microkernel
+// over the M input rows when filter.variant is active, else FullyConnected
+// on the original weights; bit-identical to ref::FullyConnected either way.
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int8_t> output);
+
 // Attention matmuls: AVX-512 when kAvx512Vnni is active (AVX-512 BW inside),
 // for int16 A only with zero point 0 and within the stack limits of
 // kernels/simd/matmul_job.hpp; otherwise (and on other variants) ref.

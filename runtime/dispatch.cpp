@@ -81,9 +81,14 @@ Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
   return ref::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), MakeShape(1, Cols(in))});
 }
 
-Status RunLinear(const Plan& p, const LinearOp& l, uint8_t* arena) {
+Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
+    return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                         context.packed_linears[index],
+                                         {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
   return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                              {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                              {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
@@ -183,7 +188,7 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const K
     case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
     case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
     case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
-    case OpKind::kLinear: return RunLinear(p, p.linears[op.index], arena);
+    case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
     case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
     case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
     case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
@@ -200,10 +205,22 @@ bool InBlob(const Plan& p, int16_t tensor) { return tensor == kNoTensor || p.ten
 
 }  // namespace
 
+namespace {
+
+// A linear layer's [N][K] weights seen as the [N][1][1][K] filter of a 1x1 conv.
+Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
+
+int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
+
+}  // namespace
+
 int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
-  int64_t bytes = Align64(int64_t{plan.convs.size} * int64_t{sizeof(kernels::PackedConv2dFilter)});
+  int64_t bytes = Align64(int64_t{PackedEntries(plan)} * int64_t{sizeof(kernels::PackedConv2dFilter)});
   for (int32_t i = 0; i < plan.convs.size; ++i)
     bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
+  for (int32_t i = 0; i < plan.linears.size; ++i)
+    bytes += Align64(
+        kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
   return bytes;
 }
 
@@ -217,17 +234,24 @@ Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buff
     return Status::Error(StatusCode::kBufferTooSmall, "PackConvFilters: buffer smaller than PackedConvFiltersBytes",
                          need, buffer_bytes);
   auto* entries = static_cast<kernels::PackedConv2dFilter*>(buffer);
-  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{p.convs.size} * int64_t{sizeof(*entries)});
+  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{PackedEntries(p)} * int64_t{sizeof(*entries)});
+  const auto pack = [&](int16_t weights, const Shape& shape, int16_t bias, int16_t input, kernels::PackedConv2dFilter& e) {
+    e = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's weights
+    if (!InBlob(p, weights) || !InBlob(p, bias)) return Status::Ok();
+    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, shape);
+    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, weights), shape}, Bias(p, nullptr, bias),
+                                                    p.tensors[input].q.zero_point, next, bytes, &e));
+    next += Align64(bytes);
+    return Status::Ok();
+  };
   for (int32_t i = 0; i < p.convs.size; ++i) {
     const ConvOp& c = p.convs[i];
-    entries[i] = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's filter
-    if (!InBlob(p, c.weights) || !InBlob(p, c.bias)) continue;
-    const TensorDesc& w = p.tensors[c.weights];
-    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, w.shape);
-    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, c.weights), w.shape},
-                                                    Bias(p, nullptr, c.bias), p.tensors[c.input].q.zero_point, next,
-                                                    bytes, &entries[i]));
-    next += Align64(bytes);
+    SQHOI_RETURN_IF_ERROR(pack(c.weights, p.tensors[c.weights].shape, c.bias, c.input, entries[i]));
+  }
+  for (int32_t i = 0; i < p.linears.size; ++i) {
+    const LinearOp& l = p.linears[i];
+    SQHOI_RETURN_IF_ERROR(
+        pack(l.weights, LinearAsFilter(p.tensors[l.weights].shape), l.bias, l.input, entries[p.convs.size + i]));
   }
   *packed = entries;
   return Status::Ok();

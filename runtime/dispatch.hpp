@@ -25,20 +25,23 @@ int16_t OpOutput(const Plan& plan, const Op& op);
 // time (PackConvFilters; entry i belongs to plan.convs[i]). Same bits either way.
 struct KernelContext {
   const kernels::ParallelFor* parallel = nullptr;
-  const kernels::PackedConv2dFilter* packed_convs = nullptr;
+  const kernels::PackedConv2dFilter* packed_convs = nullptr;    // [plan.convs.size]
+  const kernels::PackedConv2dFilter* packed_linears = nullptr;  // [plan.linears.size]
 };
 
 // Runs one op of a validated plan; `valid` is the clip's present frame count
 // (used by attention masks only).
 Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context = {});
 
-// Bytes PackConvFilters needs: plan.convs.size PackedConv2dFilter entries,
-// then every conv filter in `variant`'s packed layout, each 64-byte aligned.
+// Bytes PackConvFilters needs: (plan.convs.size + plan.linears.size)
+// PackedConv2dFilter entries, then every conv filter and linear weight
+// matrix (as [N][1][1][K]) in `variant`'s packed layout, each 64-byte aligned.
 int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant);
 
-// Packs every conv filter of a validated plan whose weights and bias are in
-// the blob for `variant` into `buffer` (64-byte aligned); *packed = the
-// entries. Filters in the arena (none today) keep their plan layout.
+// Packs every conv filter and linear weight matrix of a validated plan whose
+// weights and bias are in the blob for `variant` into `buffer` (64-byte
+// aligned); *packed = the entries, convs first (entry i = plan.convs[i]), then
+// linears. Weights in the arena (none today) keep their plan layout.
 Status PackConvFilters(const Plan& plan, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
                        const kernels::PackedConv2dFilter** packed);
 

@@ -82,7 +82,7 @@ class Runtime {
   // ctx must outlive its use). Bit-identical to one thread; the runtime
   // allocates nothing either way. A default ParallelFor{} = one thread.
   void set_parallel_for(const kernels::ParallelFor& parallel) { parallel_ = parallel; }
-  // Optional, after Init: every conv filter repacked for the active kernel
+  // Optional, after Init: every conv filter and linear weight matrix repacked for the active kernel
   // variant into `buffer` (64-byte aligned, >= PackedConvFiltersBytes(plan,
   // ActiveKernelVariant()), runtime/dispatch.hpp) and used from then on;
   // Init forgets it. nullptr: back to the plan's filters.

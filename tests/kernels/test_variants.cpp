@@ -458,6 +458,8 @@ Status CallFc(const FcCase& c, std::vector<int8_t>& out, Fn fc) {
             TensorView<int8_t>{out.data(), MakeShape(c.m, c.n)});
 }
 
+// kernels::FullyConnected and FullyConnectedPacked (weights packed as a
+// [N][1][1][K] filter for the active variant) both equal ref.
 void ExpectFcMatchesReference(const FcCase& c) {
   std::vector<int8_t> want, got;
   const Status sw = CallFc(c, want, ref::FullyConnected), sg = CallFc(c, got, kernels::FullyConnected);
@@ -465,6 +467,21 @@ void ExpectFcMatchesReference(const FcCase& c) {
   ASSERT_TRUE(sg.ok()) << sg.message;
   for (size_t i = 0; i < want.size(); ++i)
     ASSERT_EQ(int{got[i]}, int{want[i]}) << "element " << i << " of M=" << c.m << " K=" << c.k << " N=" << c.n
+                                         << " zp " << c.zp_in << "," << c.zp_out;
+  const Shape shape = MakeShape(c.n, 1, 1, c.k);
+  const KernelVariant v = ActiveKernelVariant();
+  std::vector<uint8_t> storage(static_cast<size_t>(PackedConv2dFilterBytes(v, shape)) + 64);
+  uint8_t* aligned = storage.data() + (64 - reinterpret_cast<uintptr_t>(storage.data()) % 64) % 64;
+  PackedConv2dFilter packed;
+  ASSERT_TRUE(PackConv2dFilter(v, {c.weights.data(), shape}, {c.use_bias ? c.bias.data() : nullptr, MakeShape(c.n)},
+                               c.zp_in, aligned, PackedConv2dFilterBytes(v, shape), &packed).ok());
+  const auto fc = [&](const ref::FullyConnectedParams& params, const ref::FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t>, TensorView<const int32_t>,
+                      TensorView<int8_t> output) { return kernels::FullyConnectedPacked(params, quant, input, packed, output); };
+  const Status sp = CallFc(c, got, fc);
+  ASSERT_TRUE(sp.ok()) << sp.message;
+  for (size_t i = 0; i < want.size(); ++i)
+    ASSERT_EQ(int{got[i]}, int{want[i]}) << "packed: element " << i << " of M=" << c.m << " K=" << c.k << " N=" << c.n
                                          << " zp " << c.zp_in << "," << c.zp_out;
 }
 
