@@ -10,8 +10,11 @@
 // constant-initialized atomic; SetKernelVariant overrides it (tests, bench).
 //
 // Conv2d and FullyConnected have SIMD variants for K = K_h*K_w*C_in <= 4608
-// (larger depths run the scalar reference); the other kernels forward to ref.
-// Variants use at most ~45 KiB of stack and no other memory.
+// (larger depths run the scalar reference); Conv2dPacked (filters packed
+// ahead of time, AVX-512 VNNI) is the fast conv path. The attention matmuls,
+// softmax and LayerNorm have AVX-512 variants (active with kAvx512Vnni);
+// pooling and Add forward to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
+// matmul ~80 KiB, softmax 16 KiB; no other memory.
 #pragma once
 
 #include <cstdint>
@@ -19,8 +22,11 @@
 #include "kernels/ref/conv2d.hpp"
 #include "kernels/ref/elementwise.hpp"
 #include "kernels/ref/fully_connected.hpp"
+#include "kernels/ref/layernorm.hpp"
 #include "kernels/ref/matmul.hpp"
 #include "kernels/ref/pool.hpp"
+#include "kernels/ref/softmax.hpp"
+#include "kernels/parallel.hpp"
 #include "kernels/status.hpp"
 #include "kernels/tensor.hpp"
 
@@ -55,27 +61,101 @@ using ref::MatMulQuant;
 using ref::MatMulShape;
 using ref::MatrixSlices;
 
+// `parallel` (optional) splits the output pixels of the SIMD variants into
+// tasks (the scalar reference runs on the calling thread); same bits.
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
-              TensorView<int8_t> output);
+              TensorView<int8_t> output, const ParallelFor* parallel = nullptr);
 
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int8_t> output);
 
-// Attention matmuls, pooling, elementwise: scalar reference for now.
+// ---- Packed convolution filters --------------------------------------------
+// A Conv2d filter laid out ahead of time for one variant's microkernel, with
+// the input zero point and bias folded in. Today only kAvx512Vnni has a
+// packed layout: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output channels
+// x 4 depth bytes per 64-byte vector, zero-padded) followed by int32
+// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. Other
+// variants (and the scalar fallback) use the original filter it points to.
+struct PackedConv2dFilter {
+  KernelVariant variant = KernelVariant::kScalar;  // whose layout `weights` is in
+  TensorView<const int8_t> filter;                 // the OHWI original (validation, other variants)
+  TensorView<const int32_t> bias;                  // the original bias (data may be null)
+  int32_t input_zero_point = 0;                    // folded into bias_corr
+  const int8_t* weights = nullptr;                 // nullptr: no packed layout, the original is used
+  const int32_t* bias_corr = nullptr;
+};
+
+// Bytes PackConv2dFilter needs for `variant` (0: that variant has no packed layout).
+int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter);
+
+// Packs `filter` (OHWI) and `bias` for `variant` into `buffer` (64-byte
+// aligned, >= PackedConv2dFilterBytes). Filter and bias must outlive `packed`,
+// which points at them and at `buffer`. For a variant without a packed
+// layout, buffer may be null and `packed` just points at the original.
+Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed);
+
+// Conv2d over a packed filter: the packed microkernel when `filter.variant`
+// is the active variant, else Conv2d on the original filter; bit-identical to
+// ref::Conv2d either way. quant.input_zero_point must be the packed one.
+// `parallel` (optional) splits the output pixels into tasks.
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel = nullptr);
+
+// FullyConnected over weights [N][K] packed as a [N][1][1][K] conv filter
+// (PackConv2dFilter with quant.input_zero_point): the packed microkernel
+// over the M input rows when filter.variant is active, else FullyConnected
+// on the original weights; bit-identical to ref::FullyConnected either way.
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int8_t> output);
+
+// Attention matmuls: AVX-512 when kAvx512Vnni is active (AVX-512 BW inside),
+// for int16 A only with zero point 0 and within the stack limits of
+// kernels/simd/matmul_job.hpp; otherwise (and on other variants) ref.
+// Instantiated for TA in {int8, uint8, int16} x TC in {int8, int16}.
 template <typename TA, typename TC>
 Status MatMulABt(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
-                 const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
-  return ref::MatMulABt<TA, TC>(shape, quant, a, b, c);
-}
+                 const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);
 
 template <typename TA, typename TC>
 Status MatMulAB(const MatMulShape& shape, const MatMulQuant& quant, const MatrixSlices<const TA>& a,
-                const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c) {
-  return ref::MatMulAB<TA, TC>(shape, quant, a, b, c);
-}
+                const MatrixSlices<const int8_t>& b, const MatrixSlices<TC>& c);
 
+// Softmax: AVX-512 when kAvx512Vnni is active and keys <= 4096
+// (kernels/simd/softmax_job.hpp), else ref; same overloads as ref::Softmax.
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int8_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int16_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int32_t* input, int16_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int8_t* input, uint8_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int16_t* input, uint8_t* output);
+Status Softmax(const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, const ref::SoftmaxDims& dims,
+               const int32_t* input, uint8_t* output);
+
+// Test hook for the softmax variants: the exp of each logit difference
+// (diff <= 0, |diff| <= 2^32) exactly as the active variant computes it;
+// false (nothing written) if the active variant has no SIMD softmax.
+bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out);
+
+// LayerNorm: AVX-512 when kAvx512Vnni is active, else ref; same overloads.
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int8_t* input,
+                 int8_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int16_t* input,
+                 int8_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int8_t* input,
+                 int16_t* output);
+Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int16_t* input,
+                 int16_t* output);
+
+// Pooling, elementwise: scalar reference for now.
 inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int8_t> input,
                         TensorView<int8_t> output) {
   return ref::MaxPool2d(params, input, output);

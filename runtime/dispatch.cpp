@@ -34,7 +34,8 @@ TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias
   return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
 }
 
-Status RunConv(const Plan& p, const ConvOp& c, uint8_t* arena) {
+Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
   params.stride_h = c.stride_h;
@@ -46,8 +47,12 @@ Status RunConv(const Plan& p, const ConvOp& c, uint8_t* arena) {
   quant.output_zero_point = out.q.zero_point;
   quant.output_requant = Blob<Requantizer>(p, c.requant_offset);
   quant.pad_values = c.pad_values_offset >= 0 ? Blob<int8_t>(p, c.pad_values_offset) : nullptr;
-  return kernels::Conv2d(params, quant, {In8(p, arena, c.input), Nhwc(in.shape)}, {In8(p, arena, c.weights), w.shape},
-                     Bias(p, arena, c.bias), nullptr, {Out8(p, arena, c.output), Nhwc(out.shape)});
+  const TensorView<const int8_t> input{In8(p, arena, c.input), Nhwc(in.shape)};
+  const TensorView<int8_t> output{Out8(p, arena, c.output), Nhwc(out.shape)};
+  if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
+    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], nullptr, output, context.parallel);
+  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), nullptr,
+                         output, context.parallel);
 }
 
 Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
@@ -76,9 +81,14 @@ Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
   return ref::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), MakeShape(1, Cols(in))});
 }
 
-Status RunLinear(const Plan& p, const LinearOp& l, uint8_t* arena) {
+Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
+    return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                         context.packed_linears[index],
+                                         {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
   return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                              {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                              {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
@@ -91,7 +101,7 @@ Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
   params.eps_term = l.eps_term;
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
-  return ref::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.
@@ -112,12 +122,12 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
     const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
     const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
     const ref::MatrixSlices<Score> sc{scores, scores_count, lk, 0, a.score_zero_point};
-    SQHOI_RETURN_IF_ERROR((ref::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
-    SQHOI_RETURN_IF_ERROR(ref::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
+    SQHOI_RETURN_IF_ERROR(kernels::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
     const ref::MatrixSlices<const Prob> ph{probs, scores_count, lk, 0, 0};
     const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
     const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
-    SQHOI_RETURN_IF_ERROR((ref::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
   }
   return Status::Ok();
 }
@@ -177,19 +187,79 @@ int16_t OpOutput(const Plan& p, const Op& op) {
   return kNoTensor;
 }
 
-Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid) {
+Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
   switch (op.kind) {
-    case OpKind::kConv: return RunConv(p, p.convs[op.index], arena);
+    case OpKind::kConv: return RunConv(p, op.index, arena, context);
     case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
     case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
     case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
-    case OpKind::kLinear: return RunLinear(p, p.linears[op.index], arena);
+    case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
     case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
     case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
     case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
     case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
   }
   return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
+}
+
+namespace {
+
+constexpr int64_t Align64(int64_t n) { return (n + 63) / 64 * 64; }
+
+bool InBlob(const Plan& p, int16_t tensor) { return tensor == kNoTensor || p.tensors[tensor].region != Region::kArena; }
+
+}  // namespace
+
+namespace {
+
+// A linear layer's [N][K] weights seen as the [N][1][1][K] filter of a 1x1 conv.
+Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
+
+int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
+
+}  // namespace
+
+int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
+  int64_t bytes = Align64(int64_t{PackedEntries(plan)} * int64_t{sizeof(kernels::PackedConv2dFilter)});
+  for (int32_t i = 0; i < plan.convs.size; ++i)
+    bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
+  for (int32_t i = 0; i < plan.linears.size; ++i)
+    bytes += Align64(
+        kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
+  return bytes;
+}
+
+Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
+                       const kernels::PackedConv2dFilter** packed) {
+  if (packed == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: null output");
+  const int64_t need = PackedConvFiltersBytes(p, variant);
+  if (buffer == nullptr || reinterpret_cast<uintptr_t>(buffer) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: buffer null or not 64-byte aligned");
+  if (buffer_bytes < need)
+    return Status::Error(StatusCode::kBufferTooSmall, "PackConvFilters: buffer smaller than PackedConvFiltersBytes",
+                         need, buffer_bytes);
+  auto* entries = static_cast<kernels::PackedConv2dFilter*>(buffer);
+  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{PackedEntries(p)} * int64_t{sizeof(*entries)});
+  const auto pack = [&](int16_t weights, const Shape& shape, int16_t bias, int16_t input, kernels::PackedConv2dFilter& e) {
+    e = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's weights
+    if (!InBlob(p, weights) || !InBlob(p, bias)) return Status::Ok();
+    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, shape);
+    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, weights), shape}, Bias(p, nullptr, bias),
+                                                    p.tensors[input].q.zero_point, next, bytes, &e));
+    next += Align64(bytes);
+    return Status::Ok();
+  };
+  for (int32_t i = 0; i < p.convs.size; ++i) {
+    const ConvOp& c = p.convs[i];
+    SQHOI_RETURN_IF_ERROR(pack(c.weights, p.tensors[c.weights].shape, c.bias, c.input, entries[i]));
+  }
+  for (int32_t i = 0; i < p.linears.size; ++i) {
+    const LinearOp& l = p.linears[i];
+    SQHOI_RETURN_IF_ERROR(
+        pack(l.weights, LinearAsFilter(p.tensors[l.weights].shape), l.bias, l.input, entries[p.convs.size + i]));
+  }
+  *packed = entries;
+  return Status::Ok();
 }
 
 }  // namespace sqhoi
