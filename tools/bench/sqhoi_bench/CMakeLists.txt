@@ -6,7 +6,7 @@
 set(bench_includes "")
 set(bench_entries "")
 set(bench_targets "")
-foreach(name edge paper)
+foreach(name edge edge_trained paper)
   if(TARGET sqhoi_model_${name})
     string(APPEND bench_includes "#include \"${name}_model.hpp\"\n")
     string(APPEND bench_entries "      {\"${name}\", &sqhoi_models::${name}::plan},\n")
@@ -45,7 +45,8 @@ std::string BenchModelNames() {
 
 add_library(sqhoi_bench_core STATIC profile.cpp peak.cpp report.cpp ${bench_models_cpp})
 target_include_directories(sqhoi_bench_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sqhoi_bench_core PUBLIC sqhoi_runtime ${bench_targets})
+find_package(Threads REQUIRED)
+target_link_libraries(sqhoi_bench_core PUBLIC sqhoi_runtime ${bench_targets} Threads::Threads)
 sqhoi_desktop_target(sqhoi_bench_core)
 
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)

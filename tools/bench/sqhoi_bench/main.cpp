@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "kernels/dispatch.hpp"
+#include "runtime/dispatch.hpp"
 #include "runtime/runtime.hpp"
+#include "tools/common/std_thread_parallel_for.hpp"
 #include "tools/bench/sqhoi_bench/bench_models.hpp"
 #include "tools/bench/sqhoi_bench/peak.hpp"
 #include "tools/bench/sqhoi_bench/plot.hpp"
@@ -24,7 +26,8 @@ using sqhoi::kernels::KernelVariant;
 
 struct Options {
   std::string model = "edge", variant, json, plot;
-  int frames = 20, warmup = 1;
+  int frames = 20, warmup = 1, threads = 1;
+  bool packed = true;
   double peak_seconds = 0.5;
   bool quiet = false;
 };
@@ -62,6 +65,9 @@ void PrintHelp() {
       "  --frames N          timed frames, push_frame + infer each (default 20)\n"
       "  --warmup N          untimed frames pushed first (default 1; T fills the ring so every infer sees T frames)\n"
       "  --variant NAME      kernel variant: scalar|avx2|avx512vnni|neondot (default: the best this CPU runs; here: %s)\n"
+      "  --threads N         worker threads for the conv kernels (caller-provided ParallelFor; default 1)\n"
+      "  --no-packed         run convs/linears on the plan's weights instead of the packed layout the\n"
+      "                      active variant has (AVX-512 VNNI; packed into a buffer before the run)\n"
       "  --peak-seconds S    time spent measuring the ISA peak (default 0.5)\n"
       "  --json FILE         write the report as JSON (fields: docs/bench.md)\n"
       "  --plot FILE.png     latency histogram and per-layer bars (desktop builds with OpenCV)%s\n"
@@ -96,12 +102,17 @@ Options Parse(int argc, char** argv) {
       o.quiet = true;
       continue;
     }
+    if (a == "--no-packed") {
+      o.packed = false;
+      continue;
+    }
     if (a.rfind("--", 0) != 0) Fail("unexpected argument '" + a + "'");
     if (i + 1 >= argc) Fail(a + " needs a value");
     const char* v = argv[++i];
     if (a == "--model") o.model = v;
     else if (a == "--frames") o.frames = ParseInt(a, v, 1, 1000000);
     else if (a == "--warmup") o.warmup = ParseInt(a, v, 0, 1000000);
+    else if (a == "--threads") o.threads = ParseInt(a, v, 1, 64);
     else if (a == "--variant") o.variant = v;
     else if (a == "--json") o.json = v;
     else if (a == "--plot") o.plot = v;
@@ -158,6 +169,18 @@ int main(int argc, char** argv) {
   if (!arena) Fail("cannot allocate the arena");
   sqhoi::Runtime rt;
   Check(rt.Init(plan, arena.get(), static_cast<int64_t>(arena_bytes)), "Init");
+  // Packed filters (set up before the run, as a device would at boot) and the worker pool.
+  const int64_t packed_bytes = opt.packed ? sqhoi::PackedConvFiltersBytes(plan, variant) : 0;
+  std::unique_ptr<uint8_t, decltype(&std::free)> packed(
+      packed_bytes > 0 ? static_cast<uint8_t*>(std::aligned_alloc(64, static_cast<size_t>((packed_bytes + 63) / 64 * 64)))
+                       : nullptr,
+      &std::free);
+  if (packed_bytes > 0) {
+    if (!packed) Fail("cannot allocate the packed filters");
+    Check(rt.set_packed_filters(packed.get(), packed_bytes), "set_packed_filters");
+  }
+  sqhoi::tools::StdThreadParallelFor pool(opt.threads);
+  rt.set_parallel_for(pool.get());
 
   // A few deterministic noise frames, cycled (content does not change the work).
   const int w = plan.config.image_width, h = plan.config.image_height;
@@ -198,7 +221,8 @@ int main(int argc, char** argv) {
   r.model = opt.model;
   r.variant = CliName(variant);
   r.frames = opt.frames, r.warmup = opt.warmup;
-  r.threads = 1;  // the runtime runs every op on the calling thread
+  r.threads = opt.threads;  // conv kernels split over this many; other ops run on the calling thread
+  r.packed_filters_bytes = packed_bytes;
   r.image_width = w, r.image_height = h;
   r.clip_frames = plan.config.frames;
   r.valid_frames = rt.valid_frames();  // after the last frame; earlier infers may have seen fewer

@@ -65,6 +65,7 @@ std::string ToJson(const Report& r) {
   j += "  \"tool\": \"sqhoi-bench\",\n  \"schema\": 1,\n";
   j += "  \"model\": " + Quote(r.model) + ",\n  \"variant\": " + Quote(r.variant) + ",\n";
   j += Format("  \"threads\": %d,\n  \"frames\": %d,\n  \"warmup\": %d,\n", r.threads, r.frames, r.warmup);
+  j += Format("  \"packed_filters_bytes\": %lld,\n", static_cast<long long>(r.packed_filters_bytes));
   j += Format("  \"image\": {\"width\": %d, \"height\": %d},\n", r.image_width, r.image_height);
   j += Format("  \"clip_frames\": %d,\n  \"valid_frames\": %d,\n", r.clip_frames, r.valid_frames);
   j += Format("  \"arena_bytes\": %lld,\n  \"weights_bytes\": %lld,\n", static_cast<long long>(r.arena_bytes),

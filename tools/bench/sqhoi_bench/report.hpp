@@ -29,6 +29,7 @@ struct KindRow {
 struct Report {
   std::string model, variant;
   int32_t frames = 0, warmup = 0, threads = 1;
+  int64_t packed_filters_bytes = 0;  // 0: convs/linears ran on the plan's weights
   int32_t image_width = 0, image_height = 0, clip_frames = 0, valid_frames = 0;
   int64_t arena_bytes = 0, weights_bytes = 0;
   Stats push_frame_ms, infer_ms, push_frame_cpu_ms, infer_cpu_ms;
