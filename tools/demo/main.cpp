@@ -255,12 +255,13 @@ int main(int argc, char** argv) {
         throw std::runtime_error("--case " + std::to_string(clip_case) + " outside 0.." + std::to_string(clips.size() - 1));
       source = std::make_unique<ClipSource>(std::move(clips[static_cast<size_t>(clip_case)]));
     } else {
-      // Test clip 0 of models/train_edge.sh's dataset (seed 1, 30 + 8 per action): never trained on.
+      // A test clip of models/train_edge.sh's dataset (the first of its action): never trained on.
       const sqhoi::synth::SynthConfig sc = sqhoi::synth::LoadSynthConfig(entry->config);
       const int actions = static_cast<int>(sc.actions.size());
+      const sqhoi::tools::SynthDatasetSpec dataset;
       if (seed == 0) {
-        const int index = 30 * actions + (action >= 0 ? action % actions : 0);
-        seed = sqhoi::synth::ClipSeed(1, static_cast<uint64_t>(index));
+        const int index = dataset.train_per_action * actions + (action >= 0 ? action % actions : 0);
+        seed = sqhoi::synth::ClipSeed(dataset.seed, static_cast<uint64_t>(index));
         if (action < 0) action = index % actions;
       }
       if (action < 0) action = 0;
