@@ -74,7 +74,9 @@ std::string Row(const sqhoi::ConvOp& c) {
          ", .bias = " + I(c.bias) + ", .requant_offset = " + I(c.requant_offset) + ", .stride_h = " +
          I(c.stride_h) + ", .stride_w = " + I(c.stride_w) + ", .pad_top = " + I(c.pad_top) +
          ", .pad_left = " + I(c.pad_left) + ", .act = " + Act(c.act) + ", .pad_values_offset = " +
-         I(c.pad_values_offset) + "}";
+         I(c.pad_values_offset) + ", .residual = " + I(c.residual) + ", .conv_zero_point = " + I(c.conv_zero_point) +
+         ", .residual_left_shift = " + I(c.residual_left_shift) + ", .conv_scale = " + Req(c.conv_scale) +
+         ", .residual_scale = " + Req(c.residual_scale) + ", .sum_scale = " + Req(c.sum_scale) + "}";
 }
 std::string Row(const sqhoi::MaxPoolOp& m) {
   return "{.input = " + I(m.input) + ", .output = " + I(m.output) + ", .kernel_h = " + I(m.kernel_h) +

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
+#include <variant>
 
 #include "codegen/quantize.hpp"
 #include "kernels/float/float_kernels.hpp"
@@ -36,8 +38,14 @@ sqhoi::ActRange ActFor(Activation act, const QuantParams& out) {
 }
 
 struct InPlaceCandidate {
-  int16_t output, input1, input2;
+  int16_t output, input1, input2;  // input2 may be kNoTensor
   int32_t step;
+};
+
+// A residual Add folded into the conv that produces its input `conv_input`.
+struct FusedAdd {
+  const Node* add = nullptr;
+  size_t conv_input = 0;  // 0 or 1: which Add input is the conv's result
 };
 
 class Lowerer {
@@ -187,6 +195,7 @@ class Lowerer {
                                {1.0f / 255.0f, -128});
     index_[frame.name] = p_.frame_input;
     first_[p_.frame_input] = last_[p_.frame_input] = step_;
+    PlanResidualFusions(sg);
     for (const Node& n : sg.nodes) LowerNode(n);
     if (!normalized_.empty() && !normalize_folded_)
       throw std::runtime_error("lower: the normalize output '" + normalized_ + "' must feed a conv");
@@ -205,6 +214,7 @@ class Lowerer {
     RecordFacts(p_.clip_input, clip.name, false);
     index_[clip.name] = p_.clip_input;
     first_[p_.clip_input] = last_[p_.clip_input] = step_;
+    PlanResidualFusions(sg);
     for (const Node& n : sg.nodes) LowerNode(n);
     p_.action_logits = Find("action_logits");
     p_.verb_logits = Find("verb_logits");
@@ -221,6 +231,41 @@ class Lowerer {
     return it->second;
   }
   int32_t Root(int16_t t) const { return p_.facts[t].view_of >= 0 ? p_.facts[t].view_of : t; }
+
+  // conv (no activation) -> Add(+ReLU) becomes one ConvOp with the residual
+  // when the Add is the conv output's only reader and the Add's other input
+  // exists before the conv runs; of two such convs, the later one (a
+  // downsample block: the downsample, with conv2 as the residual).
+  void PlanResidualFusions(const Subgraph& sg) {
+    if (!opt_.fuse_residuals) return;
+    std::map<std::string, int32_t> readers;
+    for (const Subgraph* s : {&g_.backbone, &g_.temporal}) {
+      for (const Node& n : s->nodes)
+        for (const std::string& in : n.inputs) ++readers[in];
+      for (const std::string& out : s->outputs) ++readers[out];
+    }
+    std::map<std::string, size_t> position;  // node output -> index in sg.nodes
+    for (size_t i = 0; i < sg.nodes.size(); ++i) position[sg.nodes[i].output] = i;
+    const auto fusable_conv = [&](const std::string& name) {
+      const auto it = position.find(name);
+      if (it == position.end() || readers[name] != 1) return false;
+      const auto* conv = std::get_if<Conv2dOp>(&sg.nodes[it->second].op);
+      return conv != nullptr && conv->act == Activation::kNone;
+    };
+    for (const Node& n : sg.nodes) {
+      if (!std::holds_alternative<AddOp>(n.op) || n.inputs.size() != 2 || n.inputs[0] == n.inputs[1]) continue;
+      int best = -1;
+      for (int k = 0; k < 2; ++k) {
+        if (!fusable_conv(n.inputs[k])) continue;
+        const auto other = position.find(n.inputs[1 - k]);  // absent: a subgraph input or constant
+        if (other != position.end() && other->second > position[n.inputs[k]]) continue;
+        if (best < 0 || position[n.inputs[k]] > position[n.inputs[best]]) best = k;
+      }
+      if (best < 0) continue;
+      fused_[n.inputs[best]] = {&n, static_cast<size_t>(best)};
+      fused_adds_.insert(n.output);
+    }
+  }
 
   void LowerNode(const Node& n) {
     std::visit([&](const auto& op) { Lower(n, op); }, n.op);
@@ -280,9 +325,36 @@ class Lowerer {
     c.pad_values_offset = pad_values_offset;
     const TensorInfo& out = g_.tensor(n.output);
     const int64_t macs = out.elements() * op.kernel_h * op.kernel_w * in_c;
-    c.output = Output(n.output, out_q, true, macs);
+    const auto fused = fused_.find(n.output);
+    if (fused == fused_.end()) {
+      c.output = Output(n.output, out_q, true, macs);
+    } else {
+      FuseResidual(*fused->second.add, fused->second.conv_input, out_q, c);
+      c.output = Output(fused->second.add->output, Calibrated(fused->second.add->output), true, macs);
+      // In place over the residual, never over the conv's own input.
+      if (Root(c.residual) != Root(c.input)) in_place_.push_back({c.output, c.residual, kNoTensor, step_});
+    }
     p_.convs.push_back(c);
     EmitOp(OpKind::kConv, p_.convs.size() - 1, module);
+  }
+
+  // The Add's numerics exactly as Lower(AddOp) computes them; ADD is
+  // symmetric, so the conv result may be either of its inputs.
+  void FuseResidual(const Node& add, size_t conv_input, const QuantParams& conv_q, sqhoi::ConvOp& c) {
+    c.residual = In(add, 1 - conv_input);
+    const QuantParams res_q = p_.tensors[c.residual].q;
+    if (p_.tensors[c.residual].shape.elements() != g_.tensor(add.output).elements())
+      throw std::runtime_error("lower: add '" + add.output + "' inputs differ in size");
+    const QuantParams out_q = Calibrated(add.output);
+    const float s1 = conv_input == 0 ? conv_q.scale : res_q.scale;
+    const float s2 = conv_input == 0 ? res_q.scale : conv_q.scale;
+    const AddRequantizers r = MakeAddRequantizers(s1, s2, out_q.scale, "add '" + add.output + "'");
+    c.conv_zero_point = conv_q.zero_point;
+    c.residual_left_shift = r.left_shift;
+    c.conv_scale = conv_input == 0 ? r.input1 : r.input2;
+    c.residual_scale = conv_input == 0 ? r.input2 : r.input1;
+    c.sum_scale = r.output;
+    c.act = ActFor(std::get<AddOp>(add.op).act, out_q);
   }
 
   void Lower(const Node& n, const MaxPoolOp& op) {
@@ -428,6 +500,7 @@ class Lowerer {
   }
 
   void Lower(const Node& n, const AddOp& op) {
+    if (fused_adds_.count(n.output)) return;  // computed by its conv
     AddOp_ a;
     a.input1 = In(n, 0);
     a.input2 = In(n, 1);
@@ -502,9 +575,10 @@ class Lowerer {
     std::vector<int32_t> reuse_of(p_.tensors.size(), -1);
     for (const InPlaceCandidate& c : in_place_) {
       for (int16_t in : {c.input1, c.input2}) {
+        if (in == kNoTensor) continue;
         const int16_t other = in == c.input1 ? c.input2 : c.input1;
         if (p_.tensors[in].region != Region::kArena || p_.facts[in].view_of >= 0 || has_views_(in)) continue;
-        if (Root(other) == in || last_[in] != c.step || first_[in] >= c.step || reused[in]) continue;
+        if ((other != kNoTensor && Root(other) == in) || last_[in] != c.step || first_[in] >= c.step || reused[in]) continue;
         if (p_.tensors[in].bytes < p_.tensors[c.output].bytes) continue;
         reuse_of[c.output] = in;
         reused[in] = 1;
@@ -563,6 +637,8 @@ class Lowerer {
   std::vector<int32_t> first_, last_;
   std::vector<int64_t> view_offset_;
   std::vector<InPlaceCandidate> in_place_;
+  std::map<std::string, FusedAdd> fused_;  // conv output -> the Add it computes
+  std::set<std::string> fused_adds_;
   int32_t step_ = 0;
   bool in_frame_ = true;
   std::string normalized_;

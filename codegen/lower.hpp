@@ -10,6 +10,7 @@
 // - 1/sqrt(d_head) is folded into the Q x K scale of each attention.
 // - Slices and reshapes are views (no op); MaxPool keeps its input's params.
 // - theta_raw -> theta is an 11-channel table (the decode as int8 LUT).
+// - A residual block's conv + Add is one ConvOp with `residual` (fuse_residuals).
 #pragma once
 
 #include <map>
@@ -32,6 +33,9 @@ struct LowerOptions {
   ObserverKind observer = ObserverKind::kMinMax;
   ModelConfig config;        // frames, window, image size, heads' sizes
   HandModelTable hand_model;
+  // conv (no activation) -> Add(+ReLU) as one ConvOp with the residual, when
+  // the Add is the conv output's only reader; same bits either way.
+  bool fuse_residuals = true;
 };
 
 // Throws std::runtime_error naming the node or tensor that cannot be lowered.

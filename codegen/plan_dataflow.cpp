@@ -13,7 +13,11 @@ Access AccessOf(const sqhoi::Plan& p, const sqhoi::Op& op) {
   Access a;
   const auto i = op.index;
   switch (op.kind) {
-    case sqhoi::OpKind::kConv: a.reads = {p.convs[i].input}; a.writes = {p.convs[i].output}; break;
+    case sqhoi::OpKind::kConv:
+      a.reads = {p.convs[i].input};
+      if (p.convs[i].residual != sqhoi::kNoTensor) a.reads.push_back(p.convs[i].residual);
+      a.writes = {p.convs[i].output};
+      break;
     case sqhoi::OpKind::kMaxPool: a.reads = {p.max_pools[i].input}; a.writes = {p.max_pools[i].output}; break;
     case sqhoi::OpKind::kAdd: a.reads = {p.adds[i].input1, p.adds[i].input2}; a.writes = {p.adds[i].output}; break;
     case sqhoi::OpKind::kMeanRows: a.reads = {p.means[i].input}; a.writes = {p.means[i].output}; break;

@@ -44,14 +44,23 @@ Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext
   params.activation = Act(c.act);
   ref::Conv2dQuant quant;
   quant.input_zero_point = in.q.zero_point;
-  quant.output_zero_point = out.q.zero_point;
+  quant.output_zero_point = c.residual != kNoTensor ? c.conv_zero_point : out.q.zero_point;
   quant.output_requant = Blob<Requantizer>(p, c.requant_offset);
   quant.pad_values = c.pad_values_offset >= 0 ? Blob<int8_t>(p, c.pad_values_offset) : nullptr;
   const TensorView<const int8_t> input{In8(p, arena, c.input), Nhwc(in.shape)};
   const TensorView<int8_t> output{Out8(p, arena, c.output), Nhwc(out.shape)};
+  ref::Conv2dResidual residual;
+  const ref::Conv2dResidual* fused = nullptr;
+  if (c.residual != kNoTensor) {
+    const TensorDesc& r = p.tensors[c.residual];
+    residual.input = {In8(p, arena, c.residual), Nhwc(r.shape)};
+    residual.quant = {c.conv_zero_point, r.q.zero_point, out.q.zero_point, c.residual_left_shift,
+                      c.conv_scale, c.residual_scale, c.sum_scale};
+    fused = &residual;
+  }
   if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
-    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], nullptr, output, context.parallel);
-  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), nullptr,
+    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], fused, output, context.parallel);
+  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
                          output, context.parallel);
 }
 

@@ -15,7 +15,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 3;
+inline constexpr uint32_t kPlanVersion = 4;
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
@@ -76,6 +76,12 @@ struct ActRange {
 // channel (zero point 0); bias int32 [Cout] at s_in*s_w[c]; per-channel
 // Requantizer[Cout] in the blob at `requant_offset`. bias may be kNoTensor
 // (zero). Runs kernels/ref/conv2d.hpp.
+// With `residual` (a fused residual block, plan v4): the conv result is
+// requantized to `conv_zero_point` (the unfused conv output's scale), clamped
+// to [-128, 127], then out = TFLite int8 ADD(conv result, residual) as AddOp
+// (conv_scale / residual_scale / sum_scale, `residual_left_shift`) clamped to
+// `act`; `output` holds the sum's quant params. `output` may be the residual's
+// bytes (in place: element i is read before it is written), never the input's.
 struct ConvOp {
   int16_t input = kNoTensor, output = kNoTensor, weights = kNoTensor, bias = kNoTensor;
   int64_t requant_offset = 0;
@@ -85,6 +91,10 @@ struct ConvOp {
   // Blob offset of int8[Cin] per-input-channel pad values (conv1: the folded
   // normalization's zero); -1: pad with the input zero point.
   int64_t pad_values_offset = -1;
+  int16_t residual = kNoTensor;  // int8, output's shape; kNoTensor: plain conv
+  int32_t conv_zero_point = 0;   // of the conv result before the residual add
+  int32_t residual_left_shift = 20;
+  Requantizer conv_scale, residual_scale, sum_scale;
 };
 
 // Max pooling over [H, W, C]; padded positions never win.

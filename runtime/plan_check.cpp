@@ -54,6 +54,25 @@ Status CheckBlobRange(const Plan& p, int64_t offset, int64_t bytes, const char* 
   return Status::Ok();
 }
 
+// A fused residual: same shape as the output, and either exactly the
+// output's bytes (in place) or disjoint from them; the input never overlaps.
+Status CheckConvResidual(const Plan& p, const ConvOp& c) {
+  if (c.residual == kNoTensor) return Status::Ok();
+  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.residual, false, DType::kInt8, "conv: residual index"));
+  const TensorDesc &r = T(p, c.residual), &out = T(p, c.output), &in = T(p, c.input);
+  if (!(r.shape == out.shape)) return Invalid("conv: residual shape differs from output", out.bytes, r.bytes);
+  if (c.residual_left_shift < 0 || c.residual_left_shift > 24)
+    return Invalid("conv: residual left_shift not in 0..24", 20, c.residual_left_shift);
+  if (c.conv_zero_point < -128 || c.conv_zero_point > 127) return Invalid("conv: conv_zero_point outside int8", 0, c.conv_zero_point);
+  const auto overlap = [](const TensorDesc& a, const TensorDesc& b) {
+    return a.region == b.region && a.offset < b.offset + b.bytes && b.offset < a.offset + a.bytes;
+  };
+  if (overlap(r, out) && !(r.region == out.region && r.offset == out.offset))
+    return Invalid("conv: residual partly overlaps the output", out.offset, r.offset);
+  if (overlap(in, out)) return Invalid("conv: input overlaps the output of a fused residual conv", out.offset, in.offset);
+  return Status::Ok();
+}
+
 Status CheckConv(const Plan& p, const ConvOp& c) {
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.input, false, DType::kInt8, "conv: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.output, true, DType::kInt8, "conv: output index"));
@@ -72,7 +91,8 @@ Status CheckConv(const Plan& p, const ConvOp& c) {
   // PyTorch's symmetric padding: out = (in + 2 pad - kernel) / stride + 1.
   if (out[0] != (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1) return Invalid("conv: output height", (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1, out[0]);
   if (out[1] != (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1) return Invalid("conv: output width", (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1, out[1]);
-  return CheckBlobRange(p, c.requant_offset, int64_t{w[0]} * 8, "conv: requantizers outside blob");
+  SQHOI_RETURN_IF_ERROR(CheckBlobRange(p, c.requant_offset, int64_t{w[0]} * 8, "conv: requantizers outside blob"));
+  return CheckConvResidual(p, c);
 }
 
 Status CheckMaxPool(const Plan& p, const MaxPoolOp& m) {

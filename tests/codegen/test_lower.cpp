@@ -11,6 +11,9 @@
 #include "codegen/model_info.hpp"
 #include "codegen/plan_dataflow.hpp"
 #include "codegen/quant_sim.hpp"
+#include "kernels/dispatch.hpp"
+#include "runtime/dispatch.hpp"
+#include "runtime/runtime.hpp"
 #include "runtime/plan_check.hpp"
 #include "test_util.hpp"
 
@@ -35,8 +38,9 @@ class LowerTest : public ::testing::Test {
     delete graph_;
     delete config_;
   }
-  static Package LowerWith(ObserverKind kind) {
+  static Package LowerWith(ObserverKind kind, bool fuse_residuals = true) {
     LowerOptions o;
+    o.fuse_residuals = fuse_residuals;
     o.name = "tiny";
     o.observer = kind;
     o.config = ToModelConfig(*config_);
@@ -93,10 +97,74 @@ TEST_F(LowerTest, ResidualAddsRunInPlaceAndTheArenaReusesMemory) {
   for (const auto& a : p.adds)
     if (p.tensors[a.output].offset == p.tensors[a.input1].offset && p.tensors[a.input1].region == sqhoi::Region::kArena)
       ++in_place;
+  for (const auto& c : p.convs)  // fused residual convs over their residual
+    if (c.residual != kNoTensor && p.tensors[c.output].offset == p.tensors[c.residual].offset) ++in_place;
   EXPECT_GT(in_place, 0);
   int64_t total = 0;
   for (const auto& t : p.lifetimes) total += t.bytes;
   EXPECT_LT(p.arena_bytes, total / 2);
+}
+
+// Every op output of a plan run by sqhoi::Runtime, by tensor name.
+struct OpOutputs {
+  std::map<std::string, std::vector<int8_t>> bytes;
+  static void After(void* self, const sqhoi::Plan& plan, const sqhoi::Op& op, bool, const uint8_t* arena) {
+    const int16_t out = OpOutput(plan, op);
+    const sqhoi::TensorDesc& t = plan.tensors[out];
+    if (t.dtype != sqhoi::DType::kInt8) return;
+    const auto* q = reinterpret_cast<const int8_t*>(TensorBytes(plan, arena, out));
+    auto& v = static_cast<OpOutputs*>(self)->bytes[PlanName(plan, t.name)];
+    v.insert(v.end(), q, q + t.shape.elements());
+  }
+};
+
+OpOutputs RunFrames(const Package& package, const CalibrationClip& clip, int32_t size) {
+  sqhoi::Plan plan = package.View();
+  std::vector<uint8_t> blob(package.blob.bytes().begin(), package.blob.bytes().end());
+  blob.resize(blob.size() + 64);
+  std::vector<uint8_t> storage(static_cast<size_t>(plan.arena_bytes) + 64);
+  const auto aligned = [](std::vector<uint8_t>& v) {
+    return reinterpret_cast<uint8_t*>((reinterpret_cast<uintptr_t>(v.data()) + 63) / 64 * 64);
+  };
+  uint8_t* b = aligned(blob);
+  std::copy(package.blob.bytes().begin(), package.blob.bytes().end(), b);
+  plan.blob = b;
+  Runtime runtime;
+  OpOutputs outputs;
+  EXPECT_TRUE(runtime.Init(plan, aligned(storage), plan.arena_bytes).ok());
+  runtime.set_observer({&OpOutputs::After, &outputs});
+  const size_t frame_bytes = static_cast<size_t>(size) * size * 3;
+  for (int32_t f = 0; f < clip.valid; ++f)
+    EXPECT_TRUE(runtime.push_frame({clip.frames.data() + f * frame_bytes, size, size, int64_t{size} * 3}).ok());
+  Result result;
+  EXPECT_TRUE(runtime.infer(&result).ok());
+  return outputs;
+}
+
+// The fused residual convs give the very bits of conv + Add: every op output
+// of the fused plan equals the unfused plan's tensor of the same name, for
+// the scalar reference and the best SIMD variant; only the conv outputs that
+// fed an Add are gone. Fusing frees the conv output buffer.
+TEST_F(LowerTest, FusedResidualConvsAreBitIdenticalToConvThenAdd) {
+  const Package fused = LowerWith(ObserverKind::kMinMax, true), plain = LowerWith(ObserverKind::kMinMax, false);
+  int residual_convs = 0;
+  for (const auto& c : fused.convs) residual_convs += c.residual != kNoTensor;
+  EXPECT_EQ(residual_convs, static_cast<int>(plain.adds.size() - fused.adds.size()));
+  EXPECT_EQ(residual_convs, 5);  // one per BasicBlock: tiny backbone_blocks [2, 1, 1, 1]
+  EXPECT_LE(fused.arena_bytes, plain.arena_bytes);
+  EXPECT_FALSE(CheckPlanDataflow(fused.View()).has_value());
+  const CalibrationClip clip = SyntheticClip(5, 1, config_->frames, config_->image_size);
+  for (kernels::KernelVariant v : {kernels::KernelVariant::kScalar, kernels::BestKernelVariant()}) {
+    ASSERT_TRUE(kernels::SetKernelVariant(v).ok());
+    const OpOutputs a = RunFrames(fused, clip, config_->image_size), b = RunFrames(plain, clip, config_->image_size);
+    EXPECT_EQ(a.bytes.size() + residual_convs, b.bytes.size());
+    for (const auto& [name, bytes] : a.bytes) {
+      const auto it = b.bytes.find(name);
+      ASSERT_NE(it, b.bytes.end()) << name;
+      EXPECT_TRUE(bytes == it->second) << name << " differs on " << kernels::KernelVariantName(v);
+    }
+  }
+  kernels::ResetKernelVariant();
 }
 
 TEST_F(LowerTest, ThePlanHasTheRuntimesInputsAndOutputs) {
