@@ -9,9 +9,9 @@ add_library(sqhoi_kernels STATIC ${SQHOI_KERNEL_SOURCES} dispatch.cpp)
 # -Wno-maybe-uninitialized: GCC 12 false positive inside its own
 # _mm*_undefined_* intrinsics.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(sqhoi_kernels PRIVATE x86/conv_avx2.cpp x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp)
+  target_sources(sqhoi_kernels PRIVATE x86/conv_avx2.cpp x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp x86/add_avx512.cpp)
   set_source_files_properties(x86/conv_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-Wno-maybe-uninitialized")
-  set_source_files_properties(x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp x86/add_avx512.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vnni;-Wno-maybe-uninitialized")
   target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_X86_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")

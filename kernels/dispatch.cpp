@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "kernels/simd/add_job.hpp"
 #include "kernels/simd/conv_job.hpp"
 #include "kernels/simd/matmul_job.hpp"
 #include "kernels/simd/softmax_job.hpp"
@@ -547,5 +548,26 @@ SQHOI_LAYERNORM_OVERLOAD(int16_t, int8_t)
 SQHOI_LAYERNORM_OVERLOAD(int8_t, int16_t)
 SQHOI_LAYERNORM_OVERLOAD(int16_t, int16_t)
 #undef SQHOI_LAYERNORM_OVERLOAD
+
+// ---- Add -----------------------------------------------------------------------
+
+Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int8_t> input1,
+           TensorView<const int8_t> input2, TensorView<int8_t> output) {
+#if defined(SQHOI_X86_KERNELS)
+  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+    SQHOI_RETURN_IF_ERROR(ref::ValidateAdd<int8_t>(quant, activation, input1, input2, output));
+    simd::AddJob j;
+    j.input1 = input1.data;
+    j.add = {input2.data, quant.input1_zero_point, quant.input2_zero_point, quant.output_zero_point,
+             quant.left_shift, quant.input1.multiplier, quant.input1.shift, quant.input2.multiplier,
+             quant.input2.shift, quant.output.multiplier, quant.output.shift, activation.min, activation.max};
+    j.output = output.data;
+    j.count = output.size();
+    simd::AddAvx512(j);
+    return Status::Ok();
+  }
+#endif
+  return ref::Add<int8_t>(quant, activation, input1, input2, output);
+}
 
 }  // namespace sqhoi::kernels

@@ -12,8 +12,8 @@
 // Conv2d and FullyConnected have SIMD variants for K = K_h*K_w*C_in <= 4608
 // (larger depths run the scalar reference); Conv2dPacked (filters packed
 // ahead of time, AVX-512 VNNI) is the fast conv path. The attention matmuls,
-// softmax and LayerNorm have AVX-512 variants (active with kAvx512Vnni);
-// pooling and Add forward to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
+// softmax, LayerNorm and int8 Add have AVX-512 variants (active with
+// kAvx512Vnni); pooling forwards to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
 // matmul ~80 KiB, softmax 16 KiB; no other memory.
 #pragma once
 
@@ -155,7 +155,7 @@ Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& d
 Status LayerNorm(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const int16_t* input,
                  int16_t* output);
 
-// Pooling, elementwise: scalar reference for now.
+// Pooling: scalar reference for now.
 inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int8_t> input,
                         TensorView<int8_t> output) {
   return ref::MaxPool2d(params, input, output);
@@ -166,10 +166,13 @@ inline Status GlobalAveragePool(const ref::MeanQuant& quant, TensorView<const in
   return ref::GlobalAveragePool(quant, input, output);
 }
 
-template <typename T>
-Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const T> input1,
-           TensorView<const T> input2, TensorView<T> output) {
-  return ref::Add<T>(quant, activation, input1, input2, output);
+// Add (TFLite ADD): int8 runs AVX-512 when kAvx512Vnni is active, else ref;
+// int16 is ref. Output may be input1 or input2 (in place).
+Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int8_t> input1,
+           TensorView<const int8_t> input2, TensorView<int8_t> output);
+inline Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int16_t> input1,
+                  TensorView<const int16_t> input2, TensorView<int16_t> output) {
+  return ref::Add<int16_t>(quant, activation, input1, input2, output);
 }
 
 }  // namespace sqhoi::kernels

@@ -79,8 +79,8 @@ Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
   const TensorDesc &x = p.tensors[a.input1], &y = p.tensors[a.input2], &out = p.tensors[a.output];
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
-  return ref::Add<int8_t>(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
-                          {Out8(p, arena, a.output), out.shape});
+  return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+                      {Out8(p, arena, a.output), out.shape});
 }
 
 Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {

@@ -41,8 +41,8 @@ Status CheckAddQuant(const AddQuant& q, const char* message) {
 }
 
 template <typename T>
-Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
-           TensorView<const T> input2, TensorView<T> output) {
+Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
+                   TensorView<const T> input2, TensorView<T> output) {
   SQHOI_RETURN_IF_ERROR(CheckAddQuant<T>(quant, "add: quantization (zero point, requantizer, left shift or sum bound) invalid"));
   SQHOI_RETURN_IF_ERROR(CheckActivation<T>(activation, "add: activation range outside the output type"));
   if (!(input1.shape == output.shape))
@@ -51,6 +51,13 @@ Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T
     return Status::Error(StatusCode::kInvalidArgument, "add: input2 shape differs from output", output.size(), input2.size());
   if (input1.data == nullptr || input2.data == nullptr || output.data == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "add: null data pointer");
+  return Status::Ok();
+}
+
+template <typename T>
+Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
+           TensorView<const T> input2, TensorView<T> output) {
+  SQHOI_RETURN_IF_ERROR(ValidateAdd<T>(quant, activation, input1, input2, output));
   const int64_t n = output.size();
   for (int64_t i = 0; i < n; ++i)
     output.data[i] = static_cast<T>(AddElement(quant, activation, input1.data[i], input2.data[i]));
@@ -87,6 +94,10 @@ Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorVi
 
 template Status CheckAddQuant<int8_t>(const AddQuant&, const char*);
 template Status CheckAddQuant<int16_t>(const AddQuant&, const char*);
+template Status ValidateAdd<int8_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,
+                                    TensorView<const int8_t>, TensorView<int8_t>);
+template Status ValidateAdd<int16_t>(const AddQuant&, ActivationRange, TensorView<const int16_t>,
+                                     TensorView<const int16_t>, TensorView<int16_t>);
 template Status Add<int8_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,
                             TensorView<const int8_t>, TensorView<int8_t>);
 template Status Add<int16_t>(const AddQuant&, ActivationRange, TensorView<const int16_t>,

@@ -46,6 +46,11 @@ constexpr int32_t AddElement(const AddQuant& q, ActivationRange act, int32_t a, 
   return static_cast<int32_t>(out < act.min ? act.min : (out > act.max ? act.max : out));
 }
 
+// Every check of Add without computing (shared with the SIMD variant).
+template <typename T>
+Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
+                   TensorView<const T> input2, TensorView<T> output);
+
 // out = clamp(ADD(in1, in2)); T is int8_t (left_shift 20) or int16_t (15).
 template <typename T>
 Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,

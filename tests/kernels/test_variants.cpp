@@ -776,6 +776,103 @@ TEST_P(Variant, LayerNormReturnsTheReferenceErrors) {
                "layernorm: params.channels != dims.channels");
 }
 
+// ---- Add ----------------------------------------------------------------------
+
+// kernels::Add<int8> (AVX-512 with kAvx512Vnni) against ref::Add, element by
+// element; `in_place` 1 / 2 writes over input1 / input2 as the runtime may.
+void ExpectAddMatches(const ref::AddQuant& q, ref::ActivationRange act, const std::vector<int8_t>& a,
+                      const std::vector<int8_t>& b, int in_place, const std::string& what) {
+  const Shape shape = MakeShape(static_cast<int32_t>(a.size()));
+  std::vector<int8_t> want(a.size(), 3);
+  ASSERT_TRUE(ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape}).ok()) << what;
+  std::vector<int8_t> x = a, y = b, got(a.size(), 5);
+  int8_t* out = in_place == 1 ? x.data() : in_place == 2 ? y.data() : got.data();
+  const Status s = kernels::Add(q, act, {x.data(), shape}, {y.data(), shape}, {out, shape});
+  ASSERT_TRUE(s.ok()) << s.message << " " << what;
+  for (size_t e = 0; e < a.size(); ++e) ASSERT_EQ(int{out[e]}, int{want[e]}) << "add element " << e << " " << what;
+}
+
+// Random lengths (off the 16-lane width), zero points including -128 / 127,
+// scales from TFLite's Add parameters (left shift 20) over 2^-8..2^-2 with
+// sums that saturate, -128 / 127 inputs one time in four, ReLU / full /
+// random clamps, in place over either input.
+TEST_P(Variant, AddMatchesReferenceOnRandomAndEdgeCases) {
+  std::mt19937_64 rng(211);
+  const int32_t lengths[] = {1, 2, 15, 16, 17, 31, 33, 64, 100, 1027};
+  for (int i = 0; i < 300; ++i) {
+    const size_t n = static_cast<size_t>(lengths[Uniform(rng, 0, 9)]);
+    const int32_t zp1 = Uniform(rng, 0, 4) == 0 ? (Uniform(rng, 0, 1) ? -128 : 127) : RandomZeroPoint(rng);
+    const int32_t zp2 = RandomZeroPoint(rng), zp_out = RandomZeroPoint(rng);
+    const double s1 = std::exp2(Uniform(rng, -80, -20) / 10.0), s2 = std::exp2(Uniform(rng, -80, -20) / 10.0);
+    const double s_out = std::max(s1, s2) * std::exp2(Uniform(rng, -40, 20) / 10.0);  // < s_in: saturates
+    const oracle::AddParams ap = oracle::MakeAddParams(s1, zp1, s2, zp2, s_out, zp_out, 20);
+    const ref::AddQuant q{zp1, zp2, zp_out, 20, {ap.m1.multiplier, ap.m1.shift}, {ap.m2.multiplier, ap.m2.shift},
+                          {ap.m_out.multiplier, ap.m_out.shift}};
+    ref::ActivationRange act = ref::FullRange<int8_t>();
+    if (const int k = Uniform(rng, 0, 2); k == 1) {
+      act = {zp_out, 127};
+    } else if (k == 2) {
+      const int32_t lo = Uniform(rng, -128, 127), hi = Uniform(rng, -128, 127);
+      act = {std::min(lo, hi), std::max(lo, hi)};
+    }
+    std::vector<int8_t> a(n), b(n);
+    for (auto& v : a) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    if (i % 25 == 0) std::fill(a.begin(), a.end(), int8_t{-128});
+    ExpectAddMatches(q, act, a, b, i % 3, "case " + std::to_string(i) + " n " + std::to_string(n));
+  }
+}
+
+// Requantizers at the limits ref accepts: input multipliers up to INT32_MAX
+// with shift 0, output left shifts (saturating) and right shifts to 31, and
+// left shifts 0..20 of the inputs; each case both ok or both the same error.
+TEST_P(Variant, AddMatchesReferenceAtRequantizerLimits) {
+  std::mt19937_64 rng(223);
+  int ok = 0;
+  for (int i = 0; i < 400; ++i) {
+    const int32_t n = Uniform(rng, 1, 40);
+    const ref::AddQuant q{RandomZeroPoint(rng), RandomZeroPoint(rng), RandomZeroPoint(rng), Uniform(rng, 0, 20),
+                          {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 0)},
+                          {Uniform(rng, 0, 1) ? INT32_MAX : Uniform(rng, 0, INT32_MAX), Uniform(rng, -31, 0)},
+                          {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 10)}};
+    std::vector<int8_t> a(static_cast<size_t>(n)), b(a.size()), want(a.size()), got(a.size());
+    for (auto& v : a) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    const Shape shape = MakeShape(n);
+    const ref::ActivationRange act = ref::FullRange<int8_t>();
+    const Status sw = ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape});
+    const Status sg = kernels::Add(q, act, {a.data(), shape}, {b.data(), shape}, {got.data(), shape});
+    ASSERT_EQ(sg.code, sw.code) << "case " << i;
+    EXPECT_STREQ(sg.message, sw.message);
+    if (!sw.ok()) continue;
+    ++ok;
+    EXPECT_EQ(got, want) << "case " << i;
+  }
+  EXPECT_GT(ok, 100);  // the limits must mostly be accepted, or this tests nothing
+}
+
+TEST_P(Variant, AddReturnsTheReferenceErrors) {
+  std::vector<int8_t> a(20), b(20), out(20);
+  const Shape shape = MakeShape(20);
+  ref::AddQuant q{0, 0, 0, 20, {1 << 30, -1}, {1 << 30, -1}, {1 << 30, -20}};
+  const auto both = [&](const ref::AddQuant& bad, TensorView<const int8_t> y, const char* message) {
+    const Status sw = ref::Add<int8_t>(bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
+    const Status sg = kernels::Add(bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
+    EXPECT_EQ(sg.code, sw.code);
+    EXPECT_STREQ(sg.message, sw.message);
+    EXPECT_STREQ(sg.message, message);
+  };
+  ASSERT_TRUE(kernels::Add(q, ref::FullRange<int8_t>(), {a.data(), shape}, {b.data(), shape}, {out.data(), shape}).ok());
+  ref::AddQuant negative = q;
+  negative.input2.multiplier = -(1 << 30);  // negative multipliers are not allowed
+  both(negative, {b.data(), shape}, "add: quantization (zero point, requantizer, left shift or sum bound) invalid");
+  ref::AddQuant shift = q;
+  shift.left_shift = 31;
+  both(shift, {b.data(), shape}, "add: quantization (zero point, requantizer, left shift or sum bound) invalid");
+  both(q, {b.data(), MakeShape(19)}, "add: input2 shape differs from output");
+  both(q, {nullptr, shape}, "add: null data pointer");
+}
+
 INSTANTIATE_TEST_SUITE_P(AllVariants, Variant,
                          ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
                                            KernelVariant::kNeonDot),

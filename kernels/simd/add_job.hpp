@@ -1,0 +1,22 @@
+// The plain-data description of one validated int8 TFLite ADD that
+// dispatch.cpp hands to the AVX-512 variant. Only plain headers: see
+// conv_job.hpp for why a SIMD translation unit must not share inline code.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/simd/conv_job.hpp"
+
+namespace sqhoi::simd {
+
+struct AddJob {
+  const int8_t* input1 = nullptr;
+  ResidualAdd add;  // add.input is input2; quantization and the final clamp
+  int8_t* output = nullptr;  // may equal input1 or input2 (element i is read before it is written)
+  int64_t count = 0;
+};
+
+// kernels/x86/add_avx512.cpp (-mavx512f/bw/vl/dq): bit-exact with ref::Add<int8_t>.
+void AddAvx512(const AddJob& job);
+
+}  // namespace sqhoi::simd

@@ -1,0 +1,18 @@
+// int8 TFLite ADD on 16 lanes: the conv epilogue's ResidualAdd16 over two
+// tensors (same integer steps as ref::AddElement, so bit-exact).
+#include "kernels/simd/add_job.hpp"
+#include "kernels/x86/avx512_common.hpp"
+
+namespace sqhoi::simd {
+
+void AddAvx512(const AddJob& j) {
+  for (int64_t i = 0; i < j.count; i += 16) {
+    const int64_t left = j.count - i;
+    const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1u);
+    const __m512i a = _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, j.input1 + i));
+    const __m512i b = _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, j.add.input + i));
+    _mm_mask_storeu_epi8(j.output + i, m, _mm512_cvtepi32_epi8(ResidualAdd16(a, b, j.add)));  // already clamped
+  }
+}
+
+}  // namespace sqhoi::simd
