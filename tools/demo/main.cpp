@@ -278,20 +278,17 @@ int main(int argc, char** argv) {
     const sqhoi::Status init = rt.Init(plan, arena, plan.arena_bytes);
     if (!init.ok()) throw std::runtime_error(std::string("runtime init: ") + init.message);
     std::vector<float> joints(static_cast<size_t>(c.frames) * 2 * 21 * 3);
-    std::vector<sqhoi::geometry::HandObjectGeometry> contacts(static_cast<size_t>(c.frames));
     sqhoi::Result r;
     r.joints = joints.data();
     r.joints_capacity = static_cast<int64_t>(joints.size());
-    r.hand_object = contacts.data();
-    r.hand_object_capacity = static_cast<int64_t>(contacts.size());
 
     std::printf("sqhoi-demo: model %s (T %d, %dx%d, arena %lld bytes), clip %s, %d frames%s%s\n", model.c_str(),
                 c.frames, c.image_width, c.image_height, static_cast<long long>(plan.arena_bytes), source->describe(),
                 frames, truth.empty() ? "" : ", true action: ", truth.c_str());
-    std::printf("%5s %5s  %-24s %-9s %-11s %8s %8s %8s %6s\n", "frame", "valid", "action", "verb", "noun", "push ms",
-                "infer ms", "wrist mm", "pen mm");
+    std::printf("%5s %5s  %-24s %-9s %-11s %8s %8s %7s %8s %6s\n", "frame", "valid", "action", "verb", "noun",
+                "push ms", "infer ms", "geo ms", "wrist mm", "pen mm");
     if (!overlay_dir.empty()) std::filesystem::create_directories(overlay_dir);
-    std::vector<double> push_ms, infer_ms;
+    std::vector<double> push_ms, infer_ms, geo_ms;
     std::vector<cv::Mat> strip;
     const int stride = std::max(1, frames / 8);
     std::vector<uint8_t> rgb;
@@ -314,10 +311,21 @@ int main(int argc, char** argv) {
       const std::string predicted = ActionName(cfg, r.action);
       const float* newest = joints.data() + static_cast<size_t>(r.frames - 1) * 2 * 21 * 3;
       const float* wrist = newest + 21 * 3;  // right hand
-      const sqhoi::geometry::HandObjectGeometry* geo = r.has_geometry ? &contacts[static_cast<size_t>(r.frames - 1)] : nullptr;
-      std::printf("%5d %5d  %-24s %-9s %-11s %8.2f %8.2f %8.1f %6.1f\n", f, r.frames, predicted.c_str(),
+      // Hand-object geometry of the newest frame only (contacts, penetration, 5 mm voxel
+      // intersection volume), timed on its own: Result::hand_object would do every present frame.
+      sqhoi::geometry::HandObjectGeometry newest_geometry;
+      const sqhoi::geometry::HandObjectGeometry* geo = nullptr;
+      const auto g0 = std::chrono::steady_clock::now();
+      sqhoi::geometry::Superquadric object;
+      if (sqhoi::geometry::superquadric_from_theta(r.theta, &object).ok()) {
+        float hands[2][sqhoi::geometry::kHandKeypoints][3];
+        std::copy_n(newest, 2 * 21 * 3, &hands[0][0][0]);
+        if (sqhoi::geometry::measure_hand_object(object, hands, {}, &newest_geometry).ok()) geo = &newest_geometry;
+      }
+      geo_ms.push_back(Ms(std::chrono::steady_clock::now() - g0));
+      std::printf("%5d %5d  %-24s %-9s %-11s %8.2f %8.2f %7.2f %8.1f %6.1f\n", f, r.frames, predicted.c_str(),
                   Name(cfg.verbs, r.verb).c_str(), Name(cfg.nouns, r.noun).c_str(), push_ms.back(), infer_ms.back(),
-                  std::sqrt(wrist[0] * wrist[0] + wrist[1] * wrist[1] + wrist[2] * wrist[2]),
+                  geo_ms.back(), std::sqrt(wrist[0] * wrist[0] + wrist[1] * wrist[1] + wrist[2] * wrist[2]),
                   geo ? geo->max_penetration_mm : 0.0f);
       if (!overlay_dir.empty()) {
         const cv::Mat img = DrawOverlay(rgb.data(), c.image_width, c.image_height, overlay_scale, r, newest, geo,
@@ -329,9 +337,10 @@ int main(int argc, char** argv) {
         if (f % stride == stride - 1) strip.push_back(img);
       }
     }
-    std::printf("latency over %d frames: push_frame p50 %.3f p90 %.3f max %.3f ms; infer p50 %.3f p90 %.3f max %.3f ms\n",
+    std::printf("latency over %d frames: push_frame p50 %.3f p90 %.3f max %.3f ms; infer p50 %.3f p90 %.3f max %.3f ms; "
+                "newest-frame geometry p50 %.3f ms\n",
                 frames, Percentile(push_ms, 0.5), Percentile(push_ms, 0.9), Percentile(push_ms, 1.0),
-                Percentile(infer_ms, 0.5), Percentile(infer_ms, 0.9), Percentile(infer_ms, 1.0));
+                Percentile(infer_ms, 0.5), Percentile(infer_ms, 0.9), Percentile(infer_ms, 1.0), Percentile(geo_ms, 0.5));
     std::printf("final: %s%s%s; theta e1 %.3f e2 %.3f a (%.4f %.4f %.4f) m, t (%.3f %.3f %.3f) m\n",
                 ActionName(cfg, r.action).c_str(), truth.empty() ? "" : ", true ", truth.c_str(), r.theta[0],
                 r.theta[1], r.theta[2], r.theta[3], r.theta[4], r.theta[8], r.theta[9], r.theta[10]);
