@@ -84,6 +84,14 @@ Clip ClipFromSynthFile(const codegen::Safetensors& st, const std::string& path, 
 
 }  // namespace
 
+ClipLabels LabelsOf(const synth::ClipInfo& info) {
+  ClipLabels l;
+  l.verb = info.verb, l.noun = info.noun, l.action = info.action;
+  std::copy_n(info.theta, 11, l.theta.begin());
+  std::copy_n(info.camera, 4, l.camera.begin());
+  return l;
+}
+
 std::vector<Clip> LoadClipFile(const std::string& path, int32_t frames, int32_t height, int32_t width) {
   const codegen::Safetensors st = codegen::LoadSafetensors(path);
   if (st.has("input.clip")) return {ClipFromSynthFile(st, path, frames, height, width)};
@@ -130,10 +138,7 @@ std::vector<Clip> RenderSynthTestClips(const SynthDatasetSpec& spec, int32_t cou
     c.frames = c.valid = s.frames;
     c.height = c.width = s.size;
     c.pixels = s.rgb;
-    ClipLabels l;
-    l.verb = s.info.verb, l.noun = s.info.noun, l.action = s.info.action;
-    std::copy_n(s.info.theta, 11, l.theta.begin());
-    std::copy_n(s.info.camera, 4, l.camera.begin());
+    ClipLabels l = LabelsOf(s.info);
     for (const synth::FrameLabels& f : s.labels) l.joints.insert(l.joints.end(), &f.joints[0][0][0], &f.joints[0][0][0] + 2 * 21 * 3);
     c.labels = std::move(l);
     clips.push_back(std::move(c));

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/synth/synth.hpp"
+
 namespace sqhoi::tools {
 
 // Ground truth of a sqhoi-synth clip (docs/synthetic.md).
@@ -27,6 +29,9 @@ struct Clip {
   std::optional<ClipLabels> labels;
   const uint8_t* frame(int32_t i) const { return pixels.data() + static_cast<size_t>(i) * height * width * 3; }
 };
+
+// The per-clip labels of a sqhoi-synth clip (joints left empty: they come per frame).
+ClipLabels LabelsOf(const sqhoi::synth::ClipInfo& info);
 
 // Every case{k}. of a golden fixture file; throws std::runtime_error naming
 // the file and case when shapes do not match (frames, height, width).

@@ -51,12 +51,7 @@ class SynthSource : public FrameSource {
  public:
   SynthSource(const std::string& config, uint64_t seed, int action)
       : config_(sqhoi::synth::LoadSynthConfig(config)), stream_(config_, seed, action) {
-    const sqhoi::synth::ClipInfo& info = stream_.info();
-    sqhoi::tools::ClipLabels l;
-    l.verb = info.verb, l.noun = info.noun, l.action = info.action;
-    std::copy_n(info.theta, 11, l.theta.begin());
-    std::copy_n(info.camera, 4, l.camera.begin());
-    labels = l;
+    labels = sqhoi::tools::LabelsOf(stream_.info());
     name_ = "sqhoi-synth seed " + std::to_string(seed) + " action " + std::to_string(action);
   }
   const char* describe() const override { return name_.c_str(); }

@@ -255,9 +255,7 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       const float* qj = joints.data() + static_cast<size_t>(f) * kJointFloats;
       for (int k = 0; k < 2 * geometry::kHandKeypoints; ++k) {
         const float* a = &fk[0][0][0] + 3 * k;
-        const double dist = std::sqrt(double(a[0] - qj[3 * k]) * (a[0] - qj[3 * k]) +
-                                      double(a[1] - qj[3 * k + 1]) * (a[1] - qj[3 * k + 1]) +
-                                      double(a[2] - qj[3 * k + 2]) * (a[2] - qj[3 * k + 2]));
+        const double dist = JointDistanceMm(a, qj + 3 * k);
         joint_error_sum += dist;
         e.joint_error_mm_max = std::max(e.joint_error_mm_max, dist);
         ++e.joints_compared;
