@@ -99,7 +99,7 @@ sqhoi_desktop_target(sqhoi-demo)
 # sqhoi-kernels-bench: ResNet-18 convs per kernel variant, GMAC/s and fraction of the VNNI peak.
 if(benchmark_FOUND)
   add_executable(sqhoi-kernels-bench bench/kernels_bench.cpp)
-  target_link_libraries(sqhoi-kernels-bench PRIVATE sqhoi_kernels benchmark::benchmark)
+  target_link_libraries(sqhoi-kernels-bench PRIVATE sqhoi_kernels sqhoi_bench_core benchmark::benchmark)
   sqhoi_desktop_target(sqhoi-kernels-bench)
 endif()
 

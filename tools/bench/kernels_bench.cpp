@@ -6,7 +6,6 @@
 //   sqhoi-kernels-bench --benchmark_filter=avx512vnni --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
-#include <ctime>
 #include <cstdint>
 #include <cstdio>
 #include <random>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "kernels/dispatch.hpp"
+#include "tools/bench/sqhoi_bench/peak.hpp"
 
 
 namespace {
@@ -155,64 +155,21 @@ void BM_ResNet18ConvsPacked(benchmark::State& state, KernelVariant v) {
   SetRates(state, macs);
 }
 
-#if defined(__x86_64__)
-// 24 independent accumulators (zmm0..23) in inline asm, so the compiler
-// cannot spill them: enough to cover vpdpbusd latency on 2 ports.
-__attribute__((target("avx512f,avx512vnni"))) int64_t VnniPeakLoop(int64_t iterations) {
-  int64_t n = iterations;
-  __asm__ volatile(
-      "vpxord %%zmm0, %%zmm0, %%zmm0\n"
-      "vpternlogd $0xff, %%zmm31, %%zmm31, %%zmm31\n"
-      "vpabsb %%zmm31, %%zmm30\n"
-      "1:\n"
-      ".irp r,0,1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23\n"
-      "vpdpbusd %%zmm31, %%zmm30, %%zmm\\r\n"
-      ".endr\n"
-      "dec %0\n"
-      "jnz 1b\n"
-      : "+r"(n)
-      :
-      : "cc", "xmm0", "xmm1", "xmm2", "xmm3", "xmm4", "xmm5", "xmm6", "xmm7", "xmm8", "xmm9", "xmm10", "xmm11",
-        "xmm12", "xmm13", "xmm14", "xmm15", "xmm16", "xmm17", "xmm18", "xmm19", "xmm20", "xmm21", "xmm22", "xmm23",
-        "xmm30", "xmm31");
-  return n;
-}
-
-constexpr int64_t kPeakMacsPerIteration = 24 * 64;
-
+// The register-resident VNNI loop of sqhoi-bench (tools/bench/sqhoi_bench/peak.cpp).
 void BM_VnniPeak(benchmark::State& state) {
   if (!sqhoi::kernels::KernelVariantSupported(KernelVariant::kAvx512Vnni))
     return state.SkipWithError("no AVX-512 VNNI");
   const int64_t iters = 1 << 16;
-  for (auto _ : state) benchmark::DoNotOptimize(VnniPeakLoop(iters));
-  state.counters["GMAC/s"] =
-      benchmark::Counter(double(iters * kPeakMacsPerIteration) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  int64_t macs = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(macs = sqhoi::bench::RunPeakLoop(KernelVariant::kAvx512Vnni, iters));
+  state.counters["GMAC/s"] = benchmark::Counter(double(macs) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_VnniPeak);
 
-// CPU time, like Google Benchmark's rates: the machine is shared, so wall
-// time measures the other processes as much as this one.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
 double MeasureVnniPeak() {
   if (!sqhoi::kernels::KernelVariantSupported(KernelVariant::kAvx512Vnni)) return 0;
-  double best = 0;
-  for (int rep = 0; rep < 20; ++rep) {  // best of 20 short runs: the machine is shared
-    const double t0 = ThreadCpuSeconds();
-    benchmark::DoNotOptimize(VnniPeakLoop(1 << 18));
-    const double s = ThreadCpuSeconds() - t0;
-    const double rate = double((int64_t{1} << 18) * kPeakMacsPerIteration) / s;
-    best = rate > best ? rate : best;
-  }
-  return best;
+  return sqhoi::bench::MeasurePeak(KernelVariant::kAvx512Vnni, 0.5).gmacs_per_s * 1e9;
 }
-#else
-double MeasureVnniPeak() { return 0; }
-#endif
 
 void RegisterAll() {
   const KernelVariant variants[] = {KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,

@@ -134,6 +134,11 @@ LoopInfo LoopFor(kernels::KernelVariant variant) {
 
 }  // namespace
 
+int64_t RunPeakLoop(kernels::KernelVariant variant, int64_t iterations) {
+  const LoopInfo info = LoopFor(variant);
+  return info.loop == nullptr ? 0 : info.loop(iterations);
+}
+
 Peak MeasurePeak(kernels::KernelVariant variant, double seconds) {
   const LoopInfo info = LoopFor(variant);
   Peak peak;

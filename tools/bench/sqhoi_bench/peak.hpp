@@ -18,4 +18,8 @@ struct Peak {
 // loop is not compiled into this build.
 Peak MeasurePeak(kernels::KernelVariant variant, double seconds);
 
+// One run of the variant's loop for `iterations` steps (for Google Benchmark
+// callers); returns the MACs done, 0 if the loop is not in this build.
+int64_t RunPeakLoop(kernels::KernelVariant variant, int64_t iterations);
+
 }  // namespace sqhoi::bench
