@@ -303,6 +303,8 @@ nlohmann::ordered_json ReportJson(const Package& p, const ReportExtras& x) {
   nlohmann::ordered_json j;
   j["name"] = p.name;
   j["observer"] = x.observer;
+  j["int16_streams"] = x.int16_streams;
+  j["int16_linears"] = x.int16_linears;
   j["calibration"] = x.calibration;
   j["calibration_frames"] = x.calibration_frames;
   j["arena_bytes"] = p.arena_bytes;
@@ -351,6 +353,8 @@ std::string ReportMarkdown(const Package& p, const ReportExtras& x) {
   o << "# Model package `" << p.name << "`\n\n"
     << "| item | value |\n|---|---|\n"
     << "| observer | " << x.observer << " |\n"
+    << "| int16 residual streams | " << x.int16_streams << " |\n"
+    << "| int16 linear outputs | " << x.int16_linears << " |\n"
     << "| calibration | " << x.calibration << " (" << x.calibration_frames << " frames) |\n"
     << "| arena bytes (ring included) | " << p.arena_bytes << " |\n"
     << "| lower bound (peak live bytes) | " << p.memory.lower_bound << " |\n";

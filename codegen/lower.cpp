@@ -15,6 +15,11 @@ namespace sqhoi::codegen {
 
 std::string ScoresTapName(const std::string& attention_output) { return attention_output + ".scores"; }
 
+const std::vector<std::string>& TemporalModules() {
+  static const std::vector<std::string> modules{"app_encoder", "geo_decoder", "hand_encoder", "inter_decoder"};
+  return modules;
+}
+
 namespace {
 
 Shape ToShape(const std::vector<int32_t>& dims, const std::string& name) {
@@ -56,7 +61,18 @@ class Lowerer {
     p_.name = opt_.name;
     p_.config = opt_.config;
     p_.hand_model = opt_.hand_model;
+    for (const std::string& m : opt_.int16_streams)
+      if (std::find(TemporalModules().begin(), TemporalModules().end(), m) == TemporalModules().end())
+        throw std::runtime_error("lower: int16 stream module '" + m +
+                                 "' unknown; expected app_encoder, geo_decoder, hand_encoder or inter_decoder");
+    for (const std::string& l : opt_.int16_linears) {
+      const auto it = std::find_if(g_.temporal.nodes.begin(), g_.temporal.nodes.end(),
+                                   [&](const Node& n) { return n.output == l; });
+      if (it == g_.temporal.nodes.end() || !std::holds_alternative<LinearOp>(it->op))
+        throw std::runtime_error("lower: int16 linear '" + l + "' is not a linear node of the temporal subgraph");
+    }
     LowerBackbone();
+    PlanInt16Streams();
     LowerTemporal();
     PlanArena();
     return std::move(p_);
@@ -93,13 +109,13 @@ class Lowerer {
     return t;
   }
 
-  // The observer's params for an activation; records its facts.
-  QuantParams Calibrated(const std::string& name) {
+  // The observer's params for an activation (int16: symmetric); records its facts.
+  QuantParams Calibrated(const std::string& name, sqhoi::DType dtype = sqhoi::DType::kInt8) {
     const auto it = obs_.find(name);
     if (it == obs_.end() || it->second.count() == 0)
       throw std::runtime_error("lower: no calibration observations for tensor '" + name + "'");
     const auto [lo, hi] = it->second.Range(opt_.observer);
-    return ChooseInt8Params(lo, hi);
+    return dtype == sqhoi::DType::kInt16 ? ChooseInt16Params(lo, hi) : ChooseInt8Params(lo, hi);
   }
 
   void RecordFacts(int16_t t, const std::string& name, bool calibrated) {
@@ -125,9 +141,10 @@ class Lowerer {
   }
 
   // An arena activation written by the op at the current step.
-  int16_t Output(const std::string& name, QuantParams q, bool calibrated, int64_t macs = 0) {
+  int16_t Output(const std::string& name, QuantParams q, bool calibrated, int64_t macs = 0,
+                 sqhoi::DType dtype = sqhoi::DType::kInt8) {
     const TensorInfo& info = g_.tensor(name);
-    const int16_t t = NewTensor(name, Region::kArena, sqhoi::DType::kInt8, ToShape(info.shape, name), q);
+    const int16_t t = NewTensor(name, Region::kArena, dtype, ToShape(info.shape, name), q);
     index_[name] = t;
     RecordFacts(t, name, calibrated);
     p_.facts[t].macs = macs;
@@ -141,7 +158,8 @@ class Lowerer {
     if (offset % DTypeBytes(p_.tensors[parent].dtype) != 0)
       throw std::runtime_error("lower: view '" + name + "' is not aligned to its dtype");
     const TensorInfo& info = g_.tensor(name);
-    const int16_t t = NewTensor(name, Region::kArena, sqhoi::DType::kInt8, ToShape(info.shape, name), p_.tensors[parent].q);
+    const int16_t t =
+        NewTensor(name, Region::kArena, p_.tensors[parent].dtype, ToShape(info.shape, name), p_.tensors[parent].q);
     p_.facts[t].view_of = root;
     RecordFacts(t, name, false);
     view_offset_[t] = offset;
@@ -149,10 +167,15 @@ class Lowerer {
     return t;
   }
 
-  int16_t In(const Node& node, size_t i) {
+  // An input of `node`; only ops that accept int16 (Add, Concat, LayerNorm,
+  // views) pass allow_int16.
+  int16_t In(const Node& node, size_t i, bool allow_int16 = false) {
     const std::string& name = node.inputs.at(i);
     const auto it = index_.find(name);
     if (it != index_.end()) {
+      if (!allow_int16 && p_.tensors[it->second].dtype == sqhoi::DType::kInt16)
+        throw std::runtime_error("lower: node '" + node.output + "' reads the int16 stream tensor '" + name +
+                                 "', but its op takes int8 only");
       Read(it->second);
       return it->second;
     }
@@ -231,6 +254,29 @@ class Lowerer {
     return it->second;
   }
   int32_t Root(int16_t t) const { return p_.facts[t].view_of >= 0 ? p_.facts[t].view_of : t; }
+
+  // The int16 residual-stream tensors of opt_.int16_streams (see lower.hpp).
+  void PlanInt16Streams() {
+    if (opt_.int16_streams.empty()) return;
+    std::map<std::string, std::vector<const Node*>> readers;
+    for (const Node& n : g_.temporal.nodes)
+      for (const std::string& in : n.inputs) readers[in].push_back(&n);
+    std::set<std::string> outputs(g_.temporal.outputs.begin(), g_.temporal.outputs.end());
+    for (const Node& n : g_.temporal.nodes) {
+      if (!std::holds_alternative<AddOp>(n.op) && !std::holds_alternative<ConcatOp>(n.op)) continue;
+      if (!opt_.int16_streams.count(n.output.substr(0, n.output.find('.'))) || outputs.count(n.output)) continue;
+      const auto r = readers.find(n.output);
+      if (r == readers.end()) continue;
+      const bool stream = std::all_of(r->second.begin(), r->second.end(), [](const Node* reader) {
+        return std::holds_alternative<AddOp>(reader->op) || std::holds_alternative<LayerNormOp>(reader->op);
+      });
+      if (stream) int16_outputs_.insert(n.output);
+    }
+  }
+
+  sqhoi::DType OutputType(const Node& n) const {
+    return int16_outputs_.count(n.output) ? sqhoi::DType::kInt16 : sqhoi::DType::kInt8;
+  }
 
   // conv (no activation) -> Add(+ReLU) becomes one ConvOp with the residual
   // when the Add is the conv output's only reader and the Add's other input
@@ -389,7 +435,8 @@ class Lowerer {
     LinearOp_ l;
     l.input = In(n, 0);
     const QuantParams in_q = p_.tensors[l.input].q;
-    const QuantParams out_q = Calibrated(n.output);
+    const sqhoi::DType out_type = opt_.int16_linears.count(n.output) ? sqhoi::DType::kInt16 : sqhoi::DType::kInt8;
+    const QuantParams out_q = Calibrated(n.output, out_type);
     const ChannelQuantized cq = QuantizeWeightsPerChannel(Data(n, 1), out_f);
     const std::vector<float> bf = n.inputs.size() > 2 ? Data(n, 2) : std::vector<float>(out_f, 0.0f);
     const std::string module = ModuleOf(w.name);
@@ -399,16 +446,18 @@ class Lowerer {
     const std::vector<int32_t> bias = QuantizeBias(bf, in_q.scale, cq.scales);
     l.bias = Blob(n.inputs.size() > 2 ? n.inputs[2] : module + ".bias", sqhoi::DType::kInt32, MakeShape(out_f), bias.data(), out_f * 4);
     l.requant_offset = p_.blob.AppendVector(ChannelRequantizers(in_q.scale, cq.scales, out_q.scale));
-    l.act = ActFor(op.act, out_q);
+    l.act = out_type == sqhoi::DType::kInt16
+                ? ActRange{op.act == Activation::kRelu ? 0 : -32768, 32767}
+                : ActFor(op.act, out_q);
     const int64_t rows = p_.tensors[l.input].shape.elements() / w.shape[1];
-    l.output = Output(n.output, out_q, true, rows * w.shape[0] * w.shape[1]);
+    l.output = Output(n.output, out_q, true, rows * w.shape[0] * w.shape[1], out_type);
     p_.linears.push_back(l);
     EmitOp(OpKind::kLinear, p_.linears.size() - 1, module);
   }
 
   void Lower(const Node& n, const LayerNormOp& op) {
     LayerNormOp_ ln;
-    ln.input = In(n, 0);
+    ln.input = In(n, 0, true);
     const std::vector<float>& gamma = Data(n, 1);
     const std::vector<float>& beta = Data(n, 2);
     const auto cols = static_cast<int32_t>(gamma.size());
@@ -502,19 +551,26 @@ class Lowerer {
   void Lower(const Node& n, const AddOp& op) {
     if (fused_adds_.count(n.output)) return;  // computed by its conv
     AddOp_ a;
-    a.input1 = In(n, 0);
-    a.input2 = In(n, 1);
+    const sqhoi::DType out_type = OutputType(n);
+    const bool wide = out_type == sqhoi::DType::kInt16;
+    a.input1 = In(n, 0, wide);
+    a.input2 = In(n, 1, wide);
     if (p_.tensors[a.input1].shape.elements() != p_.tensors[a.input2].shape.elements())
       throw std::runtime_error("lower: add '" + n.output + "' inputs differ in size");
-    const QuantParams out_q = Calibrated(n.output);
-    const AddRequantizers r = MakeAddRequantizers(p_.tensors[a.input1].q.scale, p_.tensors[a.input2].q.scale,
-                                                  out_q.scale, "add '" + n.output + "'");
+    // ADD is symmetric; the plan lists an int16 operand first (int16 + int8).
+    if (p_.tensors[a.input2].dtype == sqhoi::DType::kInt16) std::swap(a.input1, a.input2);
+    const QuantParams out_q = Calibrated(n.output, out_type);
+    const AddRequantizers r =
+        MakeAddRequantizers(p_.tensors[a.input1].q.scale, p_.tensors[a.input2].q.scale, out_q.scale,
+                            "add '" + n.output + "'", wide ? kAddLeftShiftInt16 : kAddLeftShiftInt8);
     a.left_shift = r.left_shift;
     a.input1_scale = r.input1;
     a.input2_scale = r.input2;
     a.output_scale = r.output;
-    a.act = ActFor(op.act, out_q);
-    a.output = Output(n.output, out_q, true);
+    a.act = wide ? ActRange{-32768, 32767} : ActFor(op.act, out_q);
+    if (wide && op.act != Activation::kNone)
+      throw std::runtime_error("lower: int16 stream add '" + n.output + "' has a fused activation");
+    a.output = Output(n.output, out_q, true, 0, out_type);
     in_place_.push_back({a.output, a.input1, a.input2, step_});
     p_.adds.push_back(a);
     EmitOp(OpKind::kAdd, p_.adds.size() - 1, n.output);
@@ -525,25 +581,26 @@ class Lowerer {
       throw std::runtime_error("lower: concat '" + n.output + "' has " + std::to_string(n.inputs.size()) +
                                " inputs; expected 1..4");
     ConcatOp_ c;
-    const QuantParams out_q = Calibrated(n.output);
+    const sqhoi::DType out_type = OutputType(n);
+    const QuantParams out_q = Calibrated(n.output, out_type);
     for (size_t i = 0; i < n.inputs.size(); ++i) {
-      c.inputs[i] = In(n, i);
+      c.inputs[i] = In(n, i, out_type == sqhoi::DType::kInt16);
       c.input_scales[i] = MakeRequantizer(static_cast<double>(p_.tensors[c.inputs[i]].q.scale) / out_q.scale,
                                           "concat '" + n.output + "' input " + std::to_string(i));
     }
-    c.output = Output(n.output, out_q, true);
+    c.output = Output(n.output, out_q, true, 0, out_type);
     p_.concats.push_back(c);
     EmitOp(OpKind::kConcat, p_.concats.size() - 1, n.output);
   }
 
   void Lower(const Node& n, const SliceRowsOp& op) {
-    const int16_t x = In(n, 0);
+    const int16_t x = In(n, 0, true);
     const Shape& s = p_.tensors[x].shape;
     const int64_t cols = s.rank == 1 ? 1 : s.elements() / s.dims[0];
     View(n.output, x, int64_t{op.begin} * cols * DTypeBytes(p_.tensors[x].dtype));
   }
 
-  void Lower(const Node& n, const ReshapeOp&) { View(n.output, In(n, 0), 0); }
+  void Lower(const Node& n, const ReshapeOp&) { View(n.output, In(n, 0, true), 0); }
 
   void Lower(const Node& n, const SuperquadricDecodeOp&) {
     LutOp_ l;
@@ -639,6 +696,7 @@ class Lowerer {
   std::vector<InPlaceCandidate> in_place_;
   std::map<std::string, FusedAdd> fused_;  // conv output -> the Add it computes
   std::set<std::string> fused_adds_;
+  std::set<std::string> int16_outputs_;  // int16 residual-stream tensors
   int32_t step_ = 0;
   bool in_frame_ = true;
   std::string normalized_;

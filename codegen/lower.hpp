@@ -11,9 +11,16 @@
 // - Slices and reshapes are views (no op); MaxPool keeps its input's params.
 // - theta_raw -> theta is an 11-channel table (the decode as int8 LUT).
 // - A residual block's conv + Add is one ConvOp with `residual` (fuse_residuals).
+// - int16_streams: the residual streams of the named temporal modules are
+//   int16 (symmetric, zero point 0): every Add or Concat there whose readers
+//   are only LayerNorms and Adds (the pre-LN residual stream: the module's
+//   input concat and each sublayer's residual add). Their LayerNorms read
+//   int16; everything else stays int8.
+// - int16_linears: those Linear outputs are int16 (symmetric).
 #pragma once
 
 #include <map>
+#include <set>
 #include <string>
 
 #include "codegen/graph.hpp"
@@ -36,7 +43,17 @@ struct LowerOptions {
   // conv (no activation) -> Add(+ReLU) as one ConvOp with the residual, when
   // the Add is the conv output's only reader; same bits either way.
   bool fuse_residuals = true;
+  // Temporal modules (first name component: app_encoder, geo_decoder,
+  // hand_encoder, inter_decoder) whose residual stream is int16.
+  std::set<std::string> int16_streams;
+  // Linear nodes (by output tensor) whose output is int16, e.g. hand_mlp.fc3:
+  // the hand head mixes radians and metres, and int8 steps of its one scale
+  // are centimetres of wrist translation. Only int16-capable readers allowed.
+  std::set<std::string> int16_linears;
 };
+
+// The temporal modules int16_streams may name, in graph order.
+const std::vector<std::string>& TemporalModules();
 
 // Throws std::runtime_error naming the node or tensor that cannot be lowered.
 Package Lower(const Graph& graph, const Observations& observations, const LowerOptions& options);

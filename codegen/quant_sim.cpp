@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "runtime/dispatch.hpp"
+#include "runtime/postprocess.hpp"
 #include "runtime/runtime.hpp"
 
 namespace sqhoi::codegen {
@@ -24,14 +25,14 @@ void AfterOp(void* context, const sqhoi::Plan& plan, const sqhoi::Op& op, bool, 
   const int16_t out = OpOutput(plan, op);
   if (out == kNoTensor) return;
   const sqhoi::TensorDesc& t = plan.tensors[out];
-  if (t.dtype != sqhoi::DType::kInt8) return;
   const auto it = c->taps->find(PlanName(plan, t.name));
   if (it == c->taps->end() || it->second.size() != static_cast<size_t>(t.shape.elements())) return;
-  const auto* q = reinterpret_cast<const int8_t*>(TensorBytes(plan, arena, out));
+  std::vector<float> values(it->second.size());
+  if (!DequantizeTensor(plan, arena, out, values.data())) return;
   ErrorSums& s = (*c->sums)[it->first];
   for (size_t i = 0; i < it->second.size(); ++i) {
     const double ref = it->second[i];
-    const double deq = static_cast<double>(t.q.scale) * (q[i] - t.q.zero_point);
+    const double deq = values[i];
     s.ref2 += ref * ref;
     s.err2 += (ref - deq) * (ref - deq);
     s.dot += ref * deq;

@@ -19,6 +19,14 @@ QuantParams ChooseInt8Params(float lo, float hi) {
   return {static_cast<float>(scale), static_cast<int32_t>(std::clamp(zp, -128.0, 127.0))};
 }
 
+QuantParams ChooseInt16Params(float lo, float hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi)
+    throw std::invalid_argument("activation range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                "] is not a finite interval");
+  const double m = std::max({std::fabs(static_cast<double>(lo)), std::fabs(static_cast<double>(hi)), 1e-6});
+  return {static_cast<float>(m / 32767.0), 0};
+}
+
 int8_t QuantizeValue(float x, const QuantParams& q) {
   const double v = std::round(static_cast<double>(x) / q.scale) + q.zero_point;
   return static_cast<int8_t>(std::clamp(v, -128.0, 127.0));
@@ -79,8 +87,9 @@ std::vector<Requantizer> ChannelRequantizers(float input_scale, const std::vecto
   return r;
 }
 
-AddRequantizers MakeAddRequantizers(float s1, float s2, float s_out, const std::string& what) {
+AddRequantizers MakeAddRequantizers(float s1, float s2, float s_out, const std::string& what, int32_t left_shift) {
   AddRequantizers a;
+  a.left_shift = left_shift;
   const double twice_max = 2.0 * std::max(s1, s2);
   a.input1 = MakeRequantizer(s1 / twice_max, what + " input 1");
   a.input2 = MakeRequantizer(s2 / twice_max, what + " input 2");

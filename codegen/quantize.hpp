@@ -16,6 +16,9 @@ namespace sqhoi::codegen {
 // zero is exact; a degenerate range gets a tiny positive width).
 QuantParams ChooseInt8Params(float lo, float hi);
 
+// int16 symmetric params (zero point 0) covering [lo, hi]: scale max|x| / 32767.
+QuantParams ChooseInt16Params(float lo, float hi);
+
 // Round-to-nearest quantization of one value with the given params, clamped.
 int8_t QuantizeValue(float x, const QuantParams& q);
 
@@ -39,12 +42,16 @@ std::vector<Requantizer> ChannelRequantizers(float input_scale, const std::vecto
 // not finite or too large for the int32 shift range.
 Requantizer MakeRequantizer(double real, const std::string& what);
 
-// TFLite int8 Add parameters: inputs scaled by s_i / (2 max(s1, s2)) after a
-// left shift of 20, output by 2 max(s1, s2) / (2^20 s_out).
+// TFLite Add parameters: inputs scaled by s_i / (2 max(s1, s2)) after a left
+// shift (20 for int8, 15 when an operand or the output is int16), output by
+// 2 max(s1, s2) / (2^left_shift s_out).
+inline constexpr int32_t kAddLeftShiftInt8 = 20;
+inline constexpr int32_t kAddLeftShiftInt16 = 15;
 struct AddRequantizers {
-  int32_t left_shift = 20;
+  int32_t left_shift = kAddLeftShiftInt8;
   Requantizer input1, input2, output;
 };
-AddRequantizers MakeAddRequantizers(float s1, float s2, float s_out, const std::string& what);
+AddRequantizers MakeAddRequantizers(float s1, float s2, float s_out, const std::string& what,
+                                    int32_t left_shift = kAddLeftShiftInt8);
 
 }  // namespace sqhoi::codegen

@@ -19,6 +19,11 @@ const int8_t* In8(const Plan& p, const uint8_t* arena, int16_t i) {
   return reinterpret_cast<const int8_t*>(TensorBytes(p, arena, i));
 }
 int8_t* Out8(const Plan& p, uint8_t* arena, int16_t i) { return reinterpret_cast<int8_t*>(ArenaBytes(p, arena, i)); }
+const int16_t* In16(const Plan& p, const uint8_t* arena, int16_t i) {
+  return reinterpret_cast<const int16_t*>(TensorBytes(p, arena, i));
+}
+int16_t* Out16(const Plan& p, uint8_t* arena, int16_t i) { return reinterpret_cast<int16_t*>(ArenaBytes(p, arena, i)); }
+bool Wide(const Plan& p, int16_t i) { return p.tensors[i].dtype == DType::kInt16; }
 template <typename T>
 const T* Blob(const Plan& p, int64_t offset) {
   return reinterpret_cast<const T*>(p.blob + offset);
@@ -79,8 +84,18 @@ Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
   const TensorDesc &x = p.tensors[a.input1], &y = p.tensors[a.input2], &out = p.tensors[a.output];
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
-  return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
-                      {Out8(p, arena, a.output), out.shape});
+  if (!Wide(p, a.output))
+    return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+                        {Out8(p, arena, a.output), out.shape});
+  // int16 residual stream (ValidatePlan allows exactly these input pairs).
+  const TensorView<int16_t> o{Out16(p, arena, a.output), out.shape};
+  if (Wide(p, a.input1) && Wide(p, a.input2))
+    return kernels::Add(quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
+  if (Wide(p, a.input1))
+    return ref::AddMixed<int16_t, int8_t, int16_t>(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+                                                   {In8(p, arena, a.input2), out.shape}, o);
+  return ref::AddMixed<int8_t, int8_t, int16_t>(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+                                                {In8(p, arena, a.input2), out.shape}, o);
 }
 
 Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
@@ -94,6 +109,10 @@ Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
   const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  if (Wide(p, l.output))  // an int16 head (hand parameters): scalar, one small layer per clip
+    return ref::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                               {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                               {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
   if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
     return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                                          context.packed_linears[index],
@@ -110,6 +129,8 @@ Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
   params.eps_term = l.eps_term;
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
+  if (Wide(p, l.input))
+    return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
   return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
@@ -151,19 +172,33 @@ Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t
                     : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid);
 }
 
+// Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
+template <typename TIn, typename TOut>
+Status ConcatInput(const TensorDesc& in, const TensorDesc& out, const Requantizer& scale, const uint8_t* src,
+                   uint8_t* dst) {
+  const Shape flat = MakeShape(static_cast<int32_t>(in.shape.elements()));
+  if (sizeof(TIn) == sizeof(TOut) && in.q.scale == out.q.scale && in.q.zero_point == out.q.zero_point) {
+    std::memmove(dst, src, static_cast<size_t>(in.bytes));
+    return Status::Ok();
+  }
+  return ref::Requantize<TIn, TOut>({in.q.zero_point, out.q.zero_point, scale},
+                                    {reinterpret_cast<const TIn*>(src), flat}, {reinterpret_cast<TOut*>(dst), flat});
+}
+
 Status RunConcat(const Plan& p, const ConcatOp& c, uint8_t* arena) {
   const TensorDesc& out = p.tensors[c.output];
-  int8_t* dst = Out8(p, arena, c.output);
+  uint8_t* dst = ArenaBytes(p, arena, c.output);
   for (int i = 0; i < ConcatOp::kMaxInputs && c.inputs[i] != kNoTensor; ++i) {
     const TensorDesc& in = p.tensors[c.inputs[i]];
-    const int8_t* src = In8(p, arena, c.inputs[i]);
-    const Shape flat = MakeShape(static_cast<int32_t>(in.bytes));
-    if (in.q.scale == out.q.scale && in.q.zero_point == out.q.zero_point)
-      std::memmove(dst, src, static_cast<size_t>(in.bytes));
+    const uint8_t* src = TensorBytes(p, arena, c.inputs[i]);
+    const Requantizer& s = c.input_scales[i];
+    if (!Wide(p, c.output))
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int8_t>(in, out, s, src, dst)));
+    else if (Wide(p, c.inputs[i]))
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int16_t, int16_t>(in, out, s, src, dst)));
     else
-      SQHOI_RETURN_IF_ERROR((ref::Requantize<int8_t, int8_t>({in.q.zero_point, out.q.zero_point, c.input_scales[i]},
-                                                             {src, flat}, {dst, flat})));
-    dst += in.bytes;
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int16_t>(in, out, s, src, dst)));
+    dst += in.shape.elements() * DTypeBytes(out.dtype);
   }
   return Status::Ok();
 }

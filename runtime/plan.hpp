@@ -15,7 +15,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 4;
+inline constexpr uint32_t kPlanVersion = 5;
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
@@ -103,10 +103,13 @@ struct MaxPoolOp {
   int32_t kernel_h = 3, kernel_w = 3, stride_h = 2, stride_w = 2, pad_top = 1, pad_left = 1;
 };
 
-// Elementwise add of two same-shape int8 tensors (either may be a blob
-// constant such as a positional encoding), TFLite int8 Add numerics:
-// each input (q - zp) << left_shift, rescaled by its Requantizer, summed,
-// rescaled by `output`, plus output zero point, clamped to `act`.
+// Elementwise add of two same-shape tensors (either may be a blob constant
+// such as a positional encoding), TFLite Add numerics: each input
+// (q - zp) << left_shift, rescaled by its Requantizer, summed, rescaled by
+// `output`, plus output zero point, clamped to `act`. Dtypes (input1, input2
+// -> output): int8 + int8 -> int8 (left_shift 20), or for an int16 residual
+// stream int16 + int16, int16 + int8 or int8 + int8 -> int16 (left_shift 15,
+// int16 zero points 0).
 struct AddOp {
   int16_t input1 = kNoTensor, input2 = kNoTensor, output = kNoTensor;
   int32_t left_shift = 20;
@@ -122,7 +125,8 @@ struct MeanRowsOp {
   Requantizer scale;  // s_in / s_out (the kernel divides by rows itself)
 };
 
-// Linear layer over each row: input [rows, in] -> output [rows, out].
+// Linear layer over each row: input [rows, in] -> output [rows, out], int8
+// or int16 (a head that needs the range, e.g. hand parameters).
 // Weights int8 [out, in] per output channel symmetric; bias int32 [out];
 // per-channel Requantizer[out] at `requant_offset`. bias may be kNoTensor.
 struct LinearOp {
@@ -132,7 +136,8 @@ struct LinearOp {
 };
 
 // LayerNorm over the last axis of [rows, cols], kernels/ref/layernorm.hpp
-// (integer statistics, integer inverse sqrt). Parameters from
+// (integer statistics, integer inverse sqrt); input int8 or int16 (a residual
+// stream), output int8. Parameters from
 // kernels/ref/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
 // channel_scale and int32[cols] channel_bias in the blob (gamma, beta and
 // the output quantization folded in), eps_term = round(cols^2 eps / s_in^2).
@@ -190,10 +195,12 @@ constexpr int64_t AttentionScratchBytes(int32_t queries, int32_t keys, DType sco
   return aligned + count * DTypeBytes(probs);
 }
 
-// Flat concatenation of up to 4 int8 inputs into `output` (concatenating
-// rows of [L_i, d] or elements of vectors). Each input is mapped to the output
-// scale by its Requantizer (s_in / s_out, kernels/ref Requantize) unless its
-// quant params equal the output's (then it is copied).
+// Flat concatenation of up to 4 inputs into `output` (concatenating rows of
+// [L_i, d] or elements of vectors). Output int8 with int8 inputs, or int16
+// (the start of a residual stream) with int8 or int16 inputs. Each input is
+// mapped to the output scale by its Requantizer (s_in / s_out, kernels/ref
+// Requantize) unless its dtype and quant params equal the output's (then it
+// is copied).
 struct ConcatOp {
   static constexpr int kMaxInputs = 4;
   int16_t inputs[kMaxInputs] = {kNoTensor, kNoTensor, kNoTensor, kNoTensor};
@@ -275,7 +282,7 @@ struct Plan {
   int16_t verb_logits = kNoTensor;     // int8 [verbs]
   int16_t noun_logits = kNoTensor;     // int8 [nouns]
   int16_t theta_raw = kNoTensor;       // int8 [11], before decode
-  int16_t hand_params = kNoTensor;     // int8 [N, t*2*61] = [T, 2, 61] in memory
+  int16_t hand_params = kNoTensor;     // int8 or int16 [N, t*2*61] = [T, 2, 61] in memory
 
   HandModelTable hand_model = {};  // must pass geometry::validate
 };

@@ -37,6 +37,13 @@ Status CheckIndex(const Plan& p, int16_t index, bool arena, DType dtype, const c
 
 const TensorDesc& T(const Plan& p, int16_t i) { return p.tensors[i]; }
 
+// An index that is valid with either dtype (int8 op, or int16 residual stream).
+Status CheckIndex8or16(const Plan& p, int16_t index, bool arena, const char* what) {
+  if (index >= 0 && index < p.tensors.size && p.tensors[index].dtype == DType::kInt16)
+    return CheckIndex(p, index, arena, DType::kInt16, what);
+  return CheckIndex(p, index, arena, DType::kInt8, what);
+}
+
 // Rows/cols of a tensor used as [rows, cols] (rank 1 is one row).
 int64_t Cols(const TensorDesc& t) { return t.shape.dims[t.shape.rank - 1]; }
 int64_t Rows(const TensorDesc& t) { return t.shape.elements() / Cols(t); }
@@ -110,9 +117,14 @@ Status CheckMaxPool(const Plan& p, const MaxPoolOp& m) {
 }
 
 Status CheckAdd(const Plan& p, const AddOp& a) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.input1, false, DType::kInt8, "add: input1 index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.input2, false, DType::kInt8, "add: input2 index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.output, true, DType::kInt8, "add: output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.input1, false, "add: input1 index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.input2, false, "add: input2 index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.output, true, "add: output index"));
+  const DType d1 = T(p, a.input1).dtype, d2 = T(p, a.input2).dtype, out = T(p, a.output).dtype;
+  if (out == DType::kInt8 && (d1 != DType::kInt8 || d2 != DType::kInt8))
+    return Invalid("add: an int8 output needs int8 inputs");
+  if (out == DType::kInt16 && d1 == DType::kInt8 && d2 == DType::kInt16)
+    return Invalid("add: int8 + int16 must list the int16 input first");
   const int64_t n = T(p, a.output).shape.elements();
   if (T(p, a.input1).shape.elements() != n) return Invalid("add: input1 elements", n, T(p, a.input1).shape.elements());
   if (T(p, a.input2).shape.elements() != n) return Invalid("add: input2 elements", n, T(p, a.input2).shape.elements());
@@ -130,7 +142,7 @@ Status CheckMean(const Plan& p, const MeanRowsOp& m) {
 
 Status CheckLinear(const Plan& p, const LinearOp& l) {
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.input, false, DType::kInt8, "linear: input index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.output, true, DType::kInt8, "linear: output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.output, true, "linear: output index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.weights, false, DType::kInt8, "linear: weights index"));
   const Shape& w = T(p, l.weights).shape;
   if (w.rank != 2) return Invalid("linear: weights must be [out, in]", 2, w.rank);
@@ -142,7 +154,7 @@ Status CheckLinear(const Plan& p, const LinearOp& l) {
 }
 
 Status CheckLayerNorm(const Plan& p, const LayerNormOp& l) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.input, false, DType::kInt8, "layer_norm: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "layer_norm: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.output, true, DType::kInt8, "layer_norm: output index"));
   const int64_t cols = Cols(T(p, l.input));
   if (!(T(p, l.output).shape == T(p, l.input).shape)) return Invalid("layer_norm: output shape != input shape");
@@ -181,13 +193,16 @@ Status CheckAttention(const Plan& p, const AttentionOp& a) {
 }
 
 Status CheckConcat(const Plan& p, const ConcatOp& c) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.output, true, DType::kInt8, "concat: output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.output, true, "concat: output index"));
+  const bool wide = T(p, c.output).dtype == DType::kInt16;
   int64_t total = 0;
   for (int i = 0; i < ConcatOp::kMaxInputs && c.inputs[i] != kNoTensor; ++i) {
-    SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.inputs[i], false, DType::kInt8, "concat: input index"));
-    total += T(p, c.inputs[i]).bytes;
+    SQHOI_RETURN_IF_ERROR(wide ? CheckIndex8or16(p, c.inputs[i], false, "concat: input index")
+                               : CheckIndex(p, c.inputs[i], false, DType::kInt8, "concat: input index"));
+    total += T(p, c.inputs[i]).shape.elements();
   }
-  if (total != T(p, c.output).bytes) return Invalid("concat: input bytes != output bytes", T(p, c.output).bytes, total);
+  if (total != T(p, c.output).shape.elements())
+    return Invalid("concat: input elements != output elements", T(p, c.output).shape.elements(), total);
   return Status::Ok();
 }
 
@@ -255,7 +270,8 @@ Status CheckIo(const Plan& p) {
       {p.hand_params, int64_t{c.frames} * 2 * kHandParamsPerHand, "plan: hand_params index or length"},
   };
   for (const Output& o : outputs) {
-    SQHOI_RETURN_IF_ERROR(CheckIndex(p, o.index, true, DType::kInt8, o.what));
+    SQHOI_RETURN_IF_ERROR(o.index == p.hand_params ? CheckIndex8or16(p, o.index, true, o.what)
+                                                   : CheckIndex(p, o.index, true, DType::kInt8, o.what));
     if (T(p, o.index).shape.elements() != o.elements) return Invalid(o.what, o.elements, T(p, o.index).shape.elements());
   }
   return Status::Ok();

@@ -2,7 +2,9 @@
 // (<name>_model.{hpp,cpp}, <name>_weights.{bin,S}, <name>_report.{json,md}).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <algorithm>
 #include <exception>
+#include <set>
 #include <string>
 
 #include "codegen/calibration.hpp"
@@ -18,9 +20,29 @@
 
 namespace {
 
+// "none" or a comma list; Lower rejects unknown names.
+std::set<std::string> CommaList(const std::string& list) {
+  if (list == "none" || list.empty()) return {};
+  std::set<std::string> items;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    items.insert(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
+}
+
+// "all" or CommaList of TemporalModules().
+std::set<std::string> ParseInt16Streams(const std::string& list) {
+  if (list == "all") return {sqhoi::codegen::TemporalModules().begin(), sqhoi::codegen::TemporalModules().end()};
+  return CommaList(list);
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"sqhoi-codegen: turn a checkpoint into a static int8 model package"};
   std::string checkpoint, config_path, calibration = "synthetic:8", name, out, observer = "minmax";
+  std::string int16_streams = "none", int16_linears = "none";
   std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
   bool quiet = false;
   int32_t sim_clips = 2;
@@ -35,6 +57,13 @@ int Run(int argc, char** argv) {
   app.add_option("--observer", observer, "activation range observer: minmax, percentile or mse")
       ->capture_default_str()
       ->check(CLI::IsMember({"minmax", "percentile", "mse"}));
+  app.add_option("--int16-streams", int16_streams,
+                 "temporal modules whose residual stream is int16: comma list of app_encoder, geo_decoder, "
+                 "hand_encoder, inter_decoder, or all, or none")
+      ->capture_default_str();
+  app.add_option("--int16-linears", int16_linears,
+                 "linear nodes (output tensor names, comma list, e.g. hand_mlp.fc3) with an int16 output, or none")
+      ->capture_default_str();
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();
   app.add_option("--sim-clips", sim_clips,
                  "calibration clips replayed through the int8 runtime for the per-tensor error report (0: none)")
@@ -69,6 +98,8 @@ int Run(int argc, char** argv) {
   options.observer = ParseObserver(observer);
   options.config = ToModelConfig(config);
   options.hand_model = LoadHandModel(hand_model);
+  options.int16_streams = ParseInt16Streams(int16_streams);
+  options.int16_linears = CommaList(int16_linears);
   const Package package = Lower(graph, obs, options);
 
   const sqhoi::Status valid = sqhoi::ValidatePlan(package.View());
@@ -90,6 +121,8 @@ int Run(int argc, char** argv) {
       }
   }
   extras.observer = observer;
+  extras.int16_streams = int16_streams;
+  extras.int16_linears = int16_linears;
   extras.calibration = source->Describe();
   extras.calibration_frames = stats.frames;
   WritePackage(package, extras, out);

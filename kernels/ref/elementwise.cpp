@@ -18,11 +18,11 @@ int64_t Clamp64(int64_t v) {
 
 }  // namespace
 
-template <typename T>
-Status CheckAddQuant(const AddQuant& q, const char* message) {
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<T>(q.input1_zero_point, message));
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<T>(q.input2_zero_point, message));
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<T>(q.output_zero_point, message));
+template <typename T1, typename T2, typename TOut>
+Status CheckAddMixedQuant(const AddQuant& q, const char* message) {
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<T1>(q.input1_zero_point, message));
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<T2>(q.input2_zero_point, message));
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TOut>(q.output_zero_point, message));
   SQHOI_RETURN_IF_ERROR(CheckRequantizer(q.input1, message));
   SQHOI_RETURN_IF_ERROR(CheckRequantizer(q.input2, message));
   SQHOI_RETURN_IF_ERROR(CheckRequantizer(q.output, message));
@@ -31,8 +31,8 @@ Status CheckAddQuant(const AddQuant& q, const char* message) {
   if (q.input1.shift > 0 || q.input2.shift > 0)
     return Status::Error(StatusCode::kInvalidArgument, message, 0,
                          q.input1.shift > 0 ? q.input1.shift : q.input2.shift);
-  const int64_t b1 = MaxAbsOffset<T>(q.input1_zero_point) << q.left_shift;
-  const int64_t b2 = MaxAbsOffset<T>(q.input2_zero_point) << q.left_shift;
+  const int64_t b1 = MaxAbsOffset<T1>(q.input1_zero_point) << q.left_shift;
+  const int64_t b2 = MaxAbsOffset<T2>(q.input2_zero_point) << q.left_shift;
   if (b1 > kAccumulatorMax || b2 > kAccumulatorMax)
     return Status::Error(StatusCode::kUnsupported, message, kAccumulatorMax, b1 > b2 ? b1 : b2);
   const int64_t sum = ScaledBound(b1, q.input1) + ScaledBound(b2, q.input2);
@@ -41,16 +41,42 @@ Status CheckAddQuant(const AddQuant& q, const char* message) {
 }
 
 template <typename T>
-Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
-                   TensorView<const T> input2, TensorView<T> output) {
-  SQHOI_RETURN_IF_ERROR(CheckAddQuant<T>(quant, "add: quantization (zero point, requantizer, left shift or sum bound) invalid"));
-  SQHOI_RETURN_IF_ERROR(CheckActivation<T>(activation, "add: activation range outside the output type"));
+Status CheckAddQuant(const AddQuant& q, const char* message) {
+  return CheckAddMixedQuant<T, T, T>(q, message);
+}
+
+namespace {
+
+template <typename T1, typename T2, typename TOut>
+Status ValidateAddMixed(const AddQuant& quant, ActivationRange activation, const TensorView<const T1>& input1,
+                        const TensorView<const T2>& input2, const TensorView<TOut>& output) {
+  SQHOI_RETURN_IF_ERROR((CheckAddMixedQuant<T1, T2, TOut>(
+      quant, "add: quantization (zero point, requantizer, left shift or sum bound) invalid")));
+  SQHOI_RETURN_IF_ERROR(CheckActivation<TOut>(activation, "add: activation range outside the output type"));
   if (!(input1.shape == output.shape))
     return Status::Error(StatusCode::kInvalidArgument, "add: input1 shape differs from output", output.size(), input1.size());
   if (!(input2.shape == output.shape))
     return Status::Error(StatusCode::kInvalidArgument, "add: input2 shape differs from output", output.size(), input2.size());
   if (input1.data == nullptr || input2.data == nullptr || output.data == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "add: null data pointer");
+  return Status::Ok();
+}
+
+}  // namespace
+
+template <typename T>
+Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
+                   TensorView<const T> input2, TensorView<T> output) {
+  return ValidateAddMixed<T, T, T>(quant, activation, input1, input2, output);
+}
+
+template <typename T1, typename T2, typename TOut>
+Status AddMixed(const AddQuant& quant, ActivationRange activation, TensorView<const T1> input1,
+                TensorView<const T2> input2, TensorView<TOut> output) {
+  SQHOI_RETURN_IF_ERROR((ValidateAddMixed<T1, T2, TOut>(quant, activation, input1, input2, output)));
+  const int64_t n = output.size();
+  for (int64_t i = 0; i < n; ++i)
+    output.data[i] = static_cast<TOut>(AddElement(quant, activation, input1.data[i], input2.data[i]));
   return Status::Ok();
 }
 
@@ -102,6 +128,12 @@ template Status Add<int8_t>(const AddQuant&, ActivationRange, TensorView<const i
                             TensorView<const int8_t>, TensorView<int8_t>);
 template Status Add<int16_t>(const AddQuant&, ActivationRange, TensorView<const int16_t>,
                              TensorView<const int16_t>, TensorView<int16_t>);
+template Status CheckAddMixedQuant<int16_t, int8_t, int16_t>(const AddQuant&, const char*);
+template Status CheckAddMixedQuant<int8_t, int8_t, int16_t>(const AddQuant&, const char*);
+template Status AddMixed<int16_t, int8_t, int16_t>(const AddQuant&, ActivationRange, TensorView<const int16_t>,
+                                                   TensorView<const int8_t>, TensorView<int16_t>);
+template Status AddMixed<int8_t, int8_t, int16_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,
+                                                  TensorView<const int8_t>, TensorView<int16_t>);
 template Status Requantize<int8_t, int16_t>(const RequantizeQuant&, TensorView<const int8_t>, TensorView<int16_t>);
 template Status Requantize<int16_t, int8_t>(const RequantizeQuant&, TensorView<const int16_t>, TensorView<int8_t>);
 template Status Requantize<int8_t, int8_t>(const RequantizeQuant&, TensorView<const int8_t>, TensorView<int8_t>);

@@ -1,10 +1,12 @@
-// Elementwise int8 / int16 kernels: TFLite ADD with two input requantizations,
-// int8 <-> int16 requantize, and the 256-entry int8 -> int8 table lookup.
+// Elementwise int8 / int16 kernels: TFLite ADD with two input requantizations
+// (same-type, and mixed int8/int16 for the int16 residual streams), int8 <->
+// int16 requantize, and the 256-entry int8 -> int8 table lookup.
 // No scratch. Shapes of all operands must be equal (no broadcasting).
 //
 // Accumulator bounds (checked at call time, see docs/numerics.md):
 //   Add:        |(q - zp) << left_shift| <= 255 * 2^20 < 2^28 (int8),
-//               <= 2^15 * 2^15 = 2^30 (int16, zp 0, left_shift 15); input
+//               <= 2^15 * 2^15 = 2^30 (int16, zp 0, left_shift 15), and
+//               per operand type for AddMixed (left_shift 15); input
 //               requantizers must have shift <= 0 (real < 1), so each scaled
 //               input keeps that bound and their sum is checked <= INT32_MAX.
 //   Requantize: |q - zp| <= 65535, one MultiplyByQuantizedMultiplier
@@ -55,6 +57,17 @@ Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView
 template <typename T>
 Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
            TensorView<const T> input2, TensorView<T> output);
+
+// ADD with operands of different types: the same element arithmetic
+// (AddElement), zero points and the int32 sum bound checked per operand type.
+// Instantiated for the int16 residual streams of the temporal modules:
+// (int16, int8) -> int16 (stream + sublayer output) and (int8, int8) -> int16
+// (a stream that starts from an int8 tensor); codegen uses left_shift 15.
+template <typename T1, typename T2, typename TOut>
+Status CheckAddMixedQuant(const AddQuant& q, const char* where_message);
+template <typename T1, typename T2, typename TOut>
+Status AddMixed(const AddQuant& quant, ActivationRange activation, TensorView<const T1> input1,
+                TensorView<const T2> input2, TensorView<TOut> output);
 
 // out = clamp(MultiplyByQuantizedMultiplier(q - zp_in, s_in / s_out) + zp_out)
 // to the range of TOut (TFLite REQUANTIZE / QUANTIZE int8 <-> int16).

@@ -1,10 +1,12 @@
 #include "kernels/ref/fully_connected.hpp"
 
 namespace sqhoi::ref {
+namespace {
 
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int8_t> output) {
+template <typename TOut>
+Status ValidateFullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                               const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                               const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
   if (input.shape.rank != 2 || weights.shape.rank != 2 || output.shape.rank != 2)
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: input [M][K], weights [N][K], output [M][N] must be rank 2");
   if (input.data == nullptr || weights.data == nullptr || output.data == nullptr)
@@ -18,8 +20,8 @@ Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyCon
   if (bias.data != nullptr && !(bias.shape == MakeShape(n)))
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: bias shape must be [N]", n, bias.shape[0]);
   SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(quant.input_zero_point, "fully connected: input zero point outside int8"));
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(quant.output_zero_point, "fully connected: output zero point outside int8"));
-  SQHOI_RETURN_IF_ERROR(CheckActivation<int8_t>(params.activation, "fully connected: activation range outside int8"));
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TOut>(quant.output_zero_point, "fully connected: output zero point outside the output type"));
+  SQHOI_RETURN_IF_ERROR(CheckActivation<TOut>(params.activation, "fully connected: activation range outside the output type"));
   if (quant.output_requant == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: null per-channel output requantizers");
   int64_t max_bias = 0;
@@ -37,10 +39,11 @@ Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyCon
   return Status::Ok();
 }
 
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
-  SQHOI_RETURN_IF_ERROR(ValidateFullyConnected(params, quant, input, weights, bias, output));
+template <typename TOut>
+Status FullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                       const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                       const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
+  SQHOI_RETURN_IF_ERROR(ValidateFullyConnectedT<TOut>(params, quant, input, weights, bias, output));
   const int32_t m = input.shape[0], k = input.shape[1], n = weights.shape[0];
   for (int32_t i = 0; i < m; ++i) {
     const int8_t* x = input.data + int64_t{i} * k;
@@ -49,11 +52,31 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
       int32_t acc = bias.data != nullptr ? bias.data[j] : 0;
       for (int32_t t = 0; t < k; ++t) acc += (x[t] - quant.input_zero_point) * w[t];
       const int64_t y = int64_t{quant.output_requant[j].Apply(acc)} + quant.output_zero_point;
-      output.data[int64_t{i} * n + j] = static_cast<int8_t>(
+      output.data[int64_t{i} * n + j] = static_cast<TOut>(
           y < params.activation.min ? params.activation.min : (y > params.activation.max ? params.activation.max : y));
     }
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                              TensorView<const int32_t> bias, TensorView<int8_t> output) {
+  return ValidateFullyConnectedT<int8_t>(params, quant, input, weights, bias, output);
+}
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
+  return FullyConnectedT<int8_t>(params, quant, input, weights, bias, output);
+}
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output) {
+  return FullyConnectedT<int16_t>(params, quant, input, weights, bias, output);
 }
 
 }  // namespace sqhoi::ref

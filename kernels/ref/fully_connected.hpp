@@ -4,7 +4,9 @@
 // Layouts: input int8 [M][K] (rows = batch or tokens); weights int8
 // [N][K] row-major ([out][in], as torch.nn.Linear.weight), symmetric per
 // output row (zero point 0, values in [-127, 127]); bias int32 [N] at scale
-// s_in * s_w[n] (may be null = zero); output int8 [M][N].
+// s_in * s_w[n] (may be null = zero); output int8 [M][N], or int16 [M][N]
+// for a head whose output needs more than 8 bits (hand parameters: metres
+// next to radians); the same arithmetic with the int16 clamp.
 //
 //   acc[m][n] = bias[n] + sum_k (x[m][k] - zp_in) * w[n][k]
 //   y[m][n]   = clamp(MultiplyByQuantizedMultiplier(acc, output_requant[n]) + zp_out)
@@ -46,5 +48,8 @@ Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyCon
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int8_t> output);
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output);
 
 }  // namespace sqhoi::ref

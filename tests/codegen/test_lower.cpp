@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "codegen/calibration.hpp"
 #include "codegen/emit.hpp"
@@ -38,8 +39,11 @@ class LowerTest : public ::testing::Test {
     delete graph_;
     delete config_;
   }
-  static Package LowerWith(ObserverKind kind, bool fuse_residuals = true) {
+  static Package LowerWith(ObserverKind kind, bool fuse_residuals = true, std::set<std::string> int16_streams = {},
+                           std::set<std::string> int16_linears = {}) {
     LowerOptions o;
+    o.int16_streams = std::move(int16_streams);
+    o.int16_linears = std::move(int16_linears);
     o.fuse_residuals = fuse_residuals;
     o.name = "tiny";
     o.observer = kind;
@@ -111,10 +115,9 @@ struct OpOutputs {
   static void After(void* self, const sqhoi::Plan& plan, const sqhoi::Op& op, bool, const uint8_t* arena) {
     const int16_t out = OpOutput(plan, op);
     const sqhoi::TensorDesc& t = plan.tensors[out];
-    if (t.dtype != sqhoi::DType::kInt8) return;
     const auto* q = reinterpret_cast<const int8_t*>(TensorBytes(plan, arena, out));
     auto& v = static_cast<OpOutputs*>(self)->bytes[PlanName(plan, t.name)];
-    v.insert(v.end(), q, q + t.shape.elements());
+    v.insert(v.end(), q, q + t.bytes);  // int8 or int16 alike
   }
 };
 
@@ -213,6 +216,95 @@ TEST_F(LowerTest, QuantizedSimulationTracksTheFloatReference) {
     RecordProperty(name, std::to_string(it->second.sqnr_db));
     EXPECT_GT(it->second.sqnr_db, 20.0) << name;
     EXPECT_GT(it->second.cosine, 0.99) << name;
+  }
+}
+
+// --int16-streams all: exactly the pre-LN residual streams become int16 (the
+// encoders' input concats and every sublayer's residual add), symmetric; the
+// LayerNorms read them; --int16-linears widens the hand head. The plan passes
+// ValidatePlan and the replayed dataflow check.
+TEST_F(LowerTest, Int16StreamsWidenExactlyTheResidualStreams) {
+  const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
+  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"});
+  const sqhoi::Status valid = sqhoi::ValidatePlan(p.View());
+  ASSERT_TRUE(valid.ok()) << valid.message;
+  EXPECT_FALSE(CheckPlanDataflow(p.View()).has_value());
+  std::set<std::string> wide, expected{"app_encoder.input", "hand_encoder.input", "hand_mlp.fc3", "hand_params"};
+  for (const std::string& m : TemporalModules())
+    for (int32_t i = 0; i < config_->layers; ++i) {
+      const std::string layer = m + ".layers." + std::to_string(i);
+      expected.insert({layer + ".residual1", layer + ".out"});
+      if (m.find("decoder") != std::string::npos) expected.insert(layer + ".residual2");
+    }
+  for (size_t t = 0; t < p.tensors.size(); ++t) {
+    if (p.tensors[t].dtype != sqhoi::DType::kInt16) continue;
+    wide.insert(p.facts[t].name);
+    EXPECT_EQ(p.tensors[t].q.zero_point, 0) << p.facts[t].name;
+  }
+  EXPECT_EQ(wide, expected);
+  // Pre-LN: every norm reads a stream, int16 but where a decoder's stream starts
+  // from an int8 tensor (the learned queries, x_geo).
+  for (const auto& ln : p.layer_norms) {
+    const std::string& name = p.facts[ln.output].name;
+    EXPECT_EQ(p.tensors[ln.output].dtype, sqhoi::DType::kInt8) << name;
+    const bool starts_from_int8 = name == "geo_decoder.layers.0.norm1" || name == "inter_decoder.layers.0.norm1";
+    EXPECT_EQ(p.tensors[ln.input].dtype, starts_from_int8 ? sqhoi::DType::kInt8 : sqhoi::DType::kInt16) << name;
+  }
+  // Only the stream modules change: the same plan with one module keeps the others int8.
+  const Package app = LowerWith(ObserverKind::kMinMax, true, {"app_encoder"});
+  for (size_t t = 0; t < app.tensors.size(); ++t)
+    if (app.tensors[t].dtype == sqhoi::DType::kInt16)
+      EXPECT_EQ(app.facts[t].name.rfind("app_encoder.", 0), 0u) << app.facts[t].name;
+}
+
+// The widened plan, run by sqhoi::Runtime, tracks the float reference at least
+// as well as the int8 plan (a wrong int16 scale or add order would drop it to
+// about 0 dB), and its int16 tensors are compared too.
+TEST_F(LowerTest, Int16StreamsTrackTheFloatReferenceAtLeastAsWellAsInt8) {
+  const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
+  FloatExecutor executor(*graph_);
+  auto source = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
+  const auto narrow = SimulateQuantized(LowerWith(ObserverKind::kMinMax), executor, *source, 2);
+  auto source2 = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
+  const auto wide =
+      SimulateQuantized(LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"}), executor, *source2, 2);
+  for (const char* name : {"app_encoder.layers.0.residual1", "hand_encoder.input", "hand_mlp.fc3", "app_encoder.out",
+                           "action_logits", "verb_logits", "noun_logits", "theta"}) {
+    const auto w = wide.find(name), n = narrow.find(name);
+    ASSERT_NE(w, wide.end()) << name;
+    ASSERT_NE(n, narrow.end()) << name;
+    RecordProperty(name, std::to_string(n->second.sqnr_db) + " -> " + std::to_string(w->second.sqnr_db));
+    EXPECT_GT(w->second.sqnr_db, 20.0) << name;
+    EXPECT_GT(w->second.sqnr_db, n->second.sqnr_db - 1.0) << name;
+  }
+}
+
+// The widened plan gives the same bits with the scalar kernels and the best
+// SIMD variant (the int16 LayerNorm input has an AVX-512 path).
+TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
+  const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
+  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"});
+  const CalibrationClip clip = SyntheticClip(6, 1, config_->frames, config_->image_size);
+  ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
+  const OpOutputs scalar = RunFrames(p, clip, config_->image_size);
+  ASSERT_TRUE(kernels::SetKernelVariant(kernels::BestKernelVariant()).ok());
+  const OpOutputs best = RunFrames(p, clip, config_->image_size);
+  kernels::ResetKernelVariant();
+  ASSERT_TRUE(scalar.bytes.count("app_encoder.layers.0.residual1"));
+  EXPECT_EQ(scalar.bytes.at("app_encoder.layers.0.residual1").size(), size_t{2} * config_->d_model * (config_->frames + 1));
+  for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
+}
+
+TEST_F(LowerTest, UnknownInt16ModuleOrLinearIsAClearError) {
+  for (const auto& [streams, linears, what] :
+       {std::tuple<std::set<std::string>, std::set<std::string>, std::string>{{"app_decoder"}, {}, "app_decoder"},
+        {{}, {"app_encoder.out"}, "app_encoder.out"}}) {
+    try {
+      LowerWith(ObserverKind::kMinMax, true, streams, linears);
+      FAIL() << "expected an error for " << what;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + what + "'"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -1,4 +1,4 @@
-// Add (int8 and int16), requantize (int8 <-> int16) and the table lookup,
+// Add (int8, int16 and mixed int8/int16), requantize (int8 <-> int16) and the table lookup,
 // bit for bit against the TFLite formulas written in tflite_oracle.hpp,
 // exhaustively over every int8 input (pair) for random quantizations.
 #include <gtest/gtest.h>
@@ -108,6 +108,79 @@ TEST(Add, RejectsQuantizationsWhoseSumCouldOverflow) {
   EXPECT_EQ(s.code, StatusCode::kUnsupported);
   const AddQuant ok{0, 0, 0, 15, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}};
   s = Add<int16_t>(ok, FullRange<int16_t>(), {a.data(), MakeShape(4)}, {b.data(), MakeShape(2, 2)}, {out.data(), MakeShape(4)});
+  EXPECT_STREQ(s.message, "add: input2 shape differs from output");
+}
+
+// The int16 residual stream: stream (int16, zp 0) + sublayer output (int8,
+// any zp) -> int16, left shift 15, against the TFLite element formula.
+TEST(AddMixed, Int16PlusInt8MatchesTfliteFormulaIncludingExtremes) {
+  std::mt19937_64 rng(47);
+  const int n = 1 << 16;
+  std::vector<int16_t> a(n), out(n);
+  std::vector<int8_t> b(n);
+  for (int rep = 0; rep < 16; ++rep) {
+    for (int i = 0; i < n; ++i) {
+      a[i] = static_cast<int16_t>(i % 7 == 0 ? -32768 : Uniform(rng, -32768, 32767));
+      b[i] = static_cast<int8_t>(i % 256 - 128);  // every int8 value, -128 included
+    }
+    a[1] = -32768, b[1] = -128;
+    a[2] = 32767, b[2] = 127;
+    const double s1 = RandomScale(rng), s2 = s1 * std::exp2(std::uniform_real_distribution<double>(-3.0, 9.0)(rng));
+    const double s_out = std::max(s1, s2 / 256) * std::exp2(std::uniform_real_distribution<double>(0.0, 2.0)(rng));
+    const oracle::AddParams p = oracle::MakeAddParams(s1, 0, s2, RandomZeroPoint(rng), s_out, 0, 15);
+    const ActivationRange act = rep % 4 == 0 ? ActivationRange{0, 32767} : FullRange<int16_t>();
+    const Shape shape = MakeShape(n);
+    const Status s = AddMixed<int16_t, int8_t, int16_t>(ToAddQuant(p), act, {a.data(), shape}, {b.data(), shape},
+                                                        {out.data(), shape});
+    ASSERT_TRUE(s.ok()) << s.message << " " << s.expected << " " << s.found;
+    for (int i = 0; i < n; ++i) ASSERT_EQ(out[i], oracle::Add(p, a[i], b[i], act.min, act.max)) << a[i] << " + " << int{b[i]};
+  }
+}
+
+// A stream that starts from int8 tensors (a learned query + attention output):
+// every int8 pair, int16 output, and the result is close to the real sum.
+TEST(AddMixed, Int8PlusInt8ToInt16MatchesTfliteAndTheRealSum) {
+  std::vector<int8_t> a(256 * 256), b(256 * 256);
+  std::vector<int16_t> out(256 * 256);
+  for (int i = 0; i < 256 * 256; ++i) a[i] = static_cast<int8_t>(i / 256 - 128), b[i] = static_cast<int8_t>(i % 256 - 128);
+  std::mt19937_64 rng(48);
+  for (int rep = 0; rep < 12; ++rep) {
+    const double s1 = RandomScale(rng), s2 = RandomScale(rng);
+    const double s_out = 2.0 * 255.0 * std::max(s1, s2) / 32767.0;  // int16 covering both inputs' full ranges
+    const oracle::AddParams p = oracle::MakeAddParams(s1, RandomZeroPoint(rng), s2, RandomZeroPoint(rng), s_out, 0, 15);
+    const Shape shape = MakeShape(256, 256);
+    const Status s = AddMixed<int8_t, int8_t, int16_t>(ToAddQuant(p), FullRange<int16_t>(), {a.data(), shape},
+                                                       {b.data(), shape}, {out.data(), shape});
+    ASSERT_TRUE(s.ok()) << s.message << " " << s.expected << " " << s.found;
+    for (int i = 0; i < 256 * 256; ++i) {
+      ASSERT_EQ(out[i], oracle::Add(p, a[i], b[i], -32768, 32767)) << int{a[i]} << " + " << int{b[i]};
+      const double exact = (s1 * (a[i] - p.zp1) + s2 * (b[i] - p.zp2)) / s_out;
+      ASSERT_LE(std::fabs(out[i] - exact), 1.0) << int{a[i]} << " + " << int{b[i]};
+    }
+  }
+}
+
+TEST(AddMixed, ChecksZeroPointsAndSumBoundPerOperandType) {
+  const std::vector<int16_t> a(4);
+  const std::vector<int8_t> b(4);
+  std::vector<int16_t> out(4);
+  const Shape shape = MakeShape(4);
+  const auto run = [&](const AddQuant& q) {
+    return AddMixed<int16_t, int8_t, int16_t>(q, FullRange<int16_t>(), {a.data(), shape}, {b.data(), shape},
+                                              {out.data(), shape});
+  };
+  EXPECT_TRUE(run({0, -128, 0, 15, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}}).ok());
+  // The int8 operand's zero point must be an int8 value.
+  EXPECT_EQ(run({0, 200, 0, 15, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}}).code, StatusCode::kInvalidArgument);
+  // left_shift 20 fits the int8 operand but not the int16 one (2^15 << 20).
+  EXPECT_EQ(run({0, 0, 0, 20, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}}).code, StatusCode::kUnsupported);
+  // The bound follows the int16 operand's zero point: with a multiplier near one,
+  // zp 0 spans 2^30 and fits; zp 32767 spans 65535 << 15 and the sum overflows.
+  EXPECT_TRUE(run({0, 0, 0, 15, {INT32_MAX, 0}, {1 << 30, 0}, {1 << 30, 0}}).ok());
+  EXPECT_EQ(run({32767, 0, 0, 15, {INT32_MAX, 0}, {1 << 30, 0}, {1 << 30, 0}}).code, StatusCode::kUnsupported);
+  const Status s = AddMixed<int16_t, int8_t, int16_t>({0, 0, 0, 15, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}},
+                                                      FullRange<int16_t>(), {a.data(), shape}, {b.data(), MakeShape(2, 2)},
+                                                      {out.data(), shape});
   EXPECT_STREQ(s.message, "add: input2 shape differs from output");
 }
 

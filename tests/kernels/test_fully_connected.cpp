@@ -1,4 +1,4 @@
-// Fully connected int8 bit for bit against a straightforward TFLite
+// Fully connected int8 (int8 and int16 outputs) bit for bit against a straightforward TFLite
 // FullyConnected (per-channel) written here, plus the K = 2048 bound.
 #include <gtest/gtest.h>
 
@@ -76,6 +76,37 @@ TEST(FullyConnected, MatchesTfliteFormulaOnRandomShapesAndEdgeQuantization) {
     ASSERT_TRUE(s.ok()) << s.message;
     ASSERT_EQ(got, OracleFc(c)) << "m " << c.m << " n " << c.n << " k " << c.k << " zp " << c.zp_in << "," << c.zp_out;
   }
+}
+
+// int16 output (hand parameters): the same accumulator and requantizer as the
+// int8 path, clamped to int16 instead; output scales 256x finer than int8's.
+TEST(FullyConnected, Int16OutputMatchesTfliteFormulaAndSaturates) {
+  std::mt19937_64 rng(23);
+  for (int i = 0; i < 500; ++i) {
+    FcCase c = RandomFc(rng, i % 10 == 0 ? 2048 : 64);
+    c.zp_out = 0;
+    for (Requantizer& r : c.requant) r = QuantizeMultiplier(static_cast<float>(std::ldexp(static_cast<double>(r.multiplier), r.shift - 31) * 256.0));
+    c.act = i % 7 == 0 ? ActivationRange{-300, 300} : FullRange<int16_t>();
+    std::vector<int16_t> got(static_cast<size_t>(c.m) * c.n);
+    const Status s = FullyConnected({c.act}, {c.zp_in, c.zp_out, c.requant.data()}, {c.x.data(), MakeShape(c.m, c.k)},
+                                    {c.w.data(), MakeShape(c.n, c.k)},
+                                    {c.use_bias ? c.bias.data() : nullptr, MakeShape(c.n)}, {got.data(), MakeShape(c.m, c.n)});
+    ASSERT_TRUE(s.ok()) << s.message;
+    for (int a = 0; a < c.m; ++a)
+      for (int j = 0; j < c.n; ++j) {
+        int64_t acc = c.use_bias ? c.bias[j] : 0;
+        for (int t = 0; t < c.k; ++t) acc += int64_t{c.x[static_cast<size_t>(a) * c.k + t] - c.zp_in} * c.w[static_cast<size_t>(j) * c.k + t];
+        const int64_t y = int64_t{oracle::Apply(testing_util::ToOracle(c.requant[j]), acc)} + c.zp_out;
+        ASSERT_EQ(got[static_cast<size_t>(a) * c.n + j], std::clamp<int64_t>(y, c.act.min, c.act.max)) << i;
+      }
+  }
+  // An int8 activation range is fine for int16; one outside int16 is rejected.
+  FcCase c = RandomFc(rng, 8);
+  std::vector<int16_t> out(static_cast<size_t>(c.m) * c.n);
+  const Status s = FullyConnected({{-40000, 40000}}, {c.zp_in, 0, c.requant.data()}, {c.x.data(), MakeShape(c.m, c.k)},
+                                  {c.w.data(), MakeShape(c.n, c.k)}, {c.bias.data(), MakeShape(c.n)},
+                                  {out.data(), MakeShape(c.m, c.n)});
+  EXPECT_STREQ(s.message, "fully connected: activation range outside the output type");
 }
 
 // At the bound: products K * 255 * 128 plus bias = 2^31 - 1 exactly, for the

@@ -448,6 +448,9 @@ FcCase RandomFc(std::mt19937_64& rng, int32_t m, int32_t k, int32_t n) {
   return c;
 }
 
+// The int8-output reference (ref::FullyConnected also has an int16 overload).
+constexpr auto kRefFc = [](const auto&... args) { return ref::FullyConnected(args...); };
+
 template <typename Fn>
 Status CallFc(const FcCase& c, std::vector<int8_t>& out, Fn fc) {
   out.assign(static_cast<size_t>(c.m) * c.n, 0);
@@ -462,7 +465,7 @@ Status CallFc(const FcCase& c, std::vector<int8_t>& out, Fn fc) {
 // [N][1][1][K] filter for the active variant) both equal ref.
 void ExpectFcMatchesReference(const FcCase& c) {
   std::vector<int8_t> want, got;
-  const Status sw = CallFc(c, want, ref::FullyConnected), sg = CallFc(c, got, kernels::FullyConnected);
+  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kernels::FullyConnected);
   ASSERT_TRUE(sw.ok()) << sw.message;
   ASSERT_TRUE(sg.ok()) << sg.message;
   for (size_t i = 0; i < want.size(); ++i)
@@ -507,7 +510,7 @@ TEST_P(Variant, FullyConnectedReturnsTheReferenceErrors) {
   FcCase c = RandomFc(rng, 2, 16, 3);
   c.requant[1].shift = 31;
   std::vector<int8_t> want, got;
-  const Status sw = CallFc(c, want, ref::FullyConnected), sg = CallFc(c, got, kernels::FullyConnected);
+  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kernels::FullyConnected);
   EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(sg.message, sw.message);
 }

@@ -13,15 +13,15 @@ endif()
 if(TARGET sqhoi_model_edge_trained)
   sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)
   target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # Task-level parity of the trained package on the first 36 S0 test clips (one per
-  # action), rendered in memory. Regression guards at the measured quality of the
-  # current int8 lowering (docs/parity.md, "Task-level parity": action drop 2.8 points,
-  # MEPE +1.1 mm, theta error <= 0.13, joints 11.3 mm), NOT issue 8's targets
-  # (agreement >= 99%, action drop <= 0.5 points, MEPE +0.5 mm), which it misses; no
-  # agreement guard because the noun head is known broken under int8 (9/36 agree).
+  # Task-level parity of the trained package (int16 residual streams and hand head) on
+  # the first 36 S0 test clips (one per action), rendered in memory (docs/parity.md).
+  # MEPE +0.5 mm is issue 8's target; measured: MEPE +0.17 mm, action drop 2.78 points
+  # (one clip of 36), agreement min 34/36 (noun), theta error <= 0.09, joints 3.2 mm.
+  # Issue 8's action targets (drop <= 0.5 points, agreement >= 99%) are not met yet.
   add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 36
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
-           --max-action-top1-drop 10 --max-mepe-increase-mm 2 --max-theta-error 0.3 --max-joint-error-mm 15)
+           --max-mepe-increase-mm 0.5 --max-action-top1-drop 3 --min-top1-agreement 0.9
+           --max-theta-error 0.15 --max-joint-error-mm 6)
   set_tests_properties(parity_edge_trained PROPERTIES LABELS "models;parity" TIMEOUT 600)
   # The main job end to end on a few frames: overlays, strip and latency plot written.
   set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_smoke)

@@ -60,7 +60,17 @@ TEST(PlanCheck, RejectsLutTableOutsideTheBlob) {
 
 TEST(PlanCheck, RejectsConcatThatDoesNotFillItsOutput) {
   EXPECT_STREQ(Corrupt([](TinyPlan& t) { t.concats[0].inputs[1] = kNoTensor; }).message,
-               "concat: input bytes != output bytes");
+               "concat: input elements != output elements");
+}
+
+// int16 inputs are for int16 (residual stream) outputs only.
+TEST(PlanCheck, RejectsAnInt16InputOfAnInt8Concat) {
+  const Status s = Corrupt([](TinyPlan& t) {
+    t.tensors[kPad].dtype = DType::kInt16;
+    t.tensors[kPad].shape = MakeShape(kTinyPadBytes / 2);
+  });
+  EXPECT_STREQ(s.message, "plan: op tensor has the wrong dtype");
+  EXPECT_EQ(s.found, static_cast<int64_t>(DType::kInt16));
 }
 
 TEST(PlanCheck, RejectsClipQuantDifferentFromTheFeature) {

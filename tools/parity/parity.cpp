@@ -57,7 +57,7 @@ void Observe(void* context, const Plan& plan, const Op& op, bool /*clip_plan*/, 
   const TensorDesc& t = plan.tensors[out];
   std::vector<float>& v = static_cast<Taps*>(context)->values[PlanName(plan, t.name)];
   v.resize(static_cast<size_t>(t.shape.elements()));
-  Dequantize(reinterpret_cast<const int8_t*>(TensorBytes(plan, arena, out)), t.shape.elements(), t.q, v.data());
+  if (!DequantizeTensor(plan, arena, out, v.data())) static_cast<Taps*>(context)->values.erase(PlanName(plan, t.name));
 }
 
 void Compare(const TensorValues& floats, const TensorValues& int8s, std::map<std::string, TensorStats>* stats,
