@@ -1,5 +1,6 @@
 #include "codegen/graph_builder.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "codegen/checkpoint.hpp"
@@ -10,7 +11,7 @@ namespace {
 
 class Builder {
  public:
-  Builder(const Config& c, const Safetensors& st, Graph& g) : c_(c), st_(st), g_(g) {}
+  Builder(const Config& c, const Safetensors& st, const GraphOptions& o, Graph& g) : c_(c), st_(st), o_(o), g_(g) {}
 
   void Backbone() {
     Subgraph& sg = g_.backbone;
@@ -52,15 +53,9 @@ class Builder {
 
     // 1. Appearance encoder over [T_img; x_1..x_T], padding frames masked as keys.
     Weight("app_encoder.token", {1, d});
-    Node(sg, "app_encoder.input", {T + 1, d}, {"app_encoder.token", "clip.features"}, ConcatOp{});
-    std::string x = "app_encoder.input";
-    const std::string pe_app = Pe(0, T + 1);
-    for (int32_t i = 0; i < c_.layers; ++i)
-      x = EncoderLayer(sg, "app_encoder.layers." + std::to_string(i), x, T + 1, pe_app,
-                       AttentionOp{c_.heads, MaskKind::kKeyPadding, 1, 1});
-    LayerNorm(sg, "app_encoder.out", x, "app_encoder.norm", T + 1);
-    Node(sg, "t_img", {d}, {"app_encoder.out"}, SliceRowsOp{0, 1});
-    Node(sg, "x_app", {T, d}, {"app_encoder.out"}, SliceRowsOp{1, T});
+    Encoder(sg, "app_encoder", "app_encoder.token", "clip.features", T, "t_img", "x_app",
+            AttentionOp{c_.heads, MaskKind::kKeyPadding, 1, 1});
+    std::string x;
 
     // 2. Geometric decoder: N learned queries, memory = clip features, block mask.
     Weight("geo_decoder.query", {N, d});
@@ -78,15 +73,8 @@ class Builder {
 
     // 4. Hand-pose encoder over [T_verb; T*_geo] and the hand MLP per segment.
     Weight("hand_encoder.token", {1, d});
-    Node(sg, "hand_encoder.input", {N + 1, d}, {"hand_encoder.token", "t_geo"}, ConcatOp{});
-    x = "hand_encoder.input";
-    const std::string pe_hand = Pe(0, N + 1);
-    for (int32_t i = 0; i < c_.layers; ++i)
-      x = EncoderLayer(sg, "hand_encoder.layers." + std::to_string(i), x, N + 1, pe_hand,
-                       AttentionOp{c_.heads, MaskKind::kNone, 0, 1});
-    LayerNorm(sg, "hand_encoder.out", x, "hand_encoder.norm", N + 1);
-    Node(sg, "t_verb", {d}, {"hand_encoder.out"}, SliceRowsOp{0, 1});
-    Node(sg, "x_geo", {N, d}, {"hand_encoder.out"}, SliceRowsOp{1, N});
+    Encoder(sg, "hand_encoder", "hand_encoder.token", "t_geo", N, "t_verb", "x_geo",
+            AttentionOp{c_.heads, MaskKind::kNone, 0, 1});
     x = Linear(sg, "hand_mlp.fc1", "x_geo", "hand_mlp.fc1", {N, d}, Activation::kRelu);
     x = Linear(sg, "hand_mlp.fc2", x, "hand_mlp.fc2", {N, d}, Activation::kRelu);
     x = Linear(sg, "hand_mlp.fc3", x, "hand_mlp.fc3", {N, t * 2 * 61});
@@ -210,6 +198,61 @@ class Builder {
     return Linear(sg, p + ".ffn.fc2", h, p + ".ffn.fc2", {rows, c_.d_model});
   }
 
+  // Encoder over [token; rows] -> token output `token_out` [d] and `rows_out` [rows, d].
+  void Encoder(Subgraph& sg, const std::string& m, const std::string& token, const std::string& rows_in, int32_t rows,
+               const std::string& token_out, const std::string& rows_out, const AttentionOp& op) {
+    const int32_t d = c_.d_model;
+    const std::string pe = Pe(0, rows + 1);
+    if (!o_.split_token_rows) {
+      Node(sg, m + ".input", {rows + 1, d}, {token, rows_in}, ConcatOp{});
+      std::string x = m + ".input";
+      for (int32_t i = 0; i < c_.layers; ++i) x = EncoderLayer(sg, m + ".layers." + std::to_string(i), x, rows + 1, pe, op);
+      LayerNorm(sg, m + ".out", x, m + ".norm", rows + 1);
+      Node(sg, token_out, {d}, {m + ".out"}, SliceRowsOp{0, 1});
+      Node(sg, rows_out, {rows, d}, {m + ".out"}, SliceRowsOp{1, rows});
+      return;
+    }
+    Stream x{token, rows_in};
+    for (int32_t i = 0; i < c_.layers; ++i) x = SplitEncoderLayer(sg, m + ".layers." + std::to_string(i), x, rows, pe, op);
+    LayerNorm(sg, m + ".out.token", x.token, m + ".norm", 1);
+    LayerNorm(sg, rows_out, x.rows, m + ".norm", rows);
+    Node(sg, token_out, {d}, {m + ".out.token"}, ReshapeOp{});
+  }
+
+  struct Stream {
+    std::string token, rows;  // [1, d] and [rows, d]
+  };
+
+  // LN of both parts (same module weights), concatenated back into `out` [rows + 1, d].
+  std::string SplitNorm(Subgraph& sg, const std::string& out, const Stream& x, int32_t rows) {
+    LayerNorm(sg, out + ".token", x.token, out, 1);
+    LayerNorm(sg, out + ".rows", x.rows, out, rows);
+    Node(sg, out, {rows + 1, c_.d_model}, {out + ".token", out + ".rows"}, ConcatOp{});
+    return out;
+  }
+
+  // x + y per part; y [rows + 1, d] is sliced into its token row and the rest.
+  Stream SplitAdd(Subgraph& sg, const std::string& out, const Stream& x, const std::string& y, int32_t rows) {
+    const int32_t d = c_.d_model;
+    Node(sg, y + ".token", {1, d}, {y}, SliceRowsOp{0, 1});
+    Node(sg, y + ".rows", {rows, d}, {y}, SliceRowsOp{1, rows});
+    Node(sg, out + ".token", {1, d}, {x.token, y + ".token"}, AddOp{});
+    Node(sg, out + ".rows", {rows, d}, {x.rows, y + ".rows"}, AddOp{});
+    return {out + ".token", out + ".rows"};
+  }
+
+  // EncoderLayer on a split stream: the same float math, per-part LN and adds.
+  Stream SplitEncoderLayer(Subgraph& sg, const std::string& p, const Stream& x, int32_t rows, const std::string& pe,
+                           const AttentionOp& op) {
+    const int32_t d = c_.d_model;
+    const std::string n1 = SplitNorm(sg, p + ".norm1", x, rows);
+    Node(sg, p + ".norm1_pe", {rows + 1, d}, {n1, pe}, AddOp{});
+    const std::string a = Attention(sg, p + ".self_attn", p + ".norm1_pe", rows + 1, p + ".norm1_pe", n1, rows + 1, op);
+    const Stream r1 = SplitAdd(sg, p + ".residual1", x, a, rows);
+    const std::string f = Ffn(sg, p, SplitNorm(sg, p + ".norm2", r1, rows), rows + 1);
+    return SplitAdd(sg, p + ".out", r1, f, rows);
+  }
+
   // x += MHA(LN(x)+PE, LN(x)+PE, LN(x)); x += FFN(LN(x)).
   std::string EncoderLayer(Subgraph& sg, const std::string& p, const std::string& x, int32_t rows,
                            const std::string& pe, const AttentionOp& op) {
@@ -247,21 +290,29 @@ class Builder {
 
   const Config& c_;
   const Safetensors& st_;
+  const GraphOptions& o_;
   Graph& g_;
 };
 
 }  // namespace
 
-Graph BuildGraph(const Config& config, const Safetensors& checkpoint) {
+Graph BuildGraph(const Config& config, const Safetensors& checkpoint, const GraphOptions& options) {
   ValidateCheckpoint(checkpoint, config);
   Graph g;
   g.frames = config.frames;
   g.window = config.window;
   g.d_model = config.d_model;
-  Builder b(config, checkpoint, g);
+  Builder b(config, checkpoint, options, g);
   b.Backbone();
   b.Temporal();
   return g;
+}
+
+GraphOptions GraphOptionsOfTensors(const std::vector<std::string>& tensor_names) {
+  GraphOptions o;
+  o.split_token_rows =
+      std::find(tensor_names.begin(), tensor_names.end(), "app_encoder.out.token") != tensor_names.end();
+  return o;
 }
 
 }  // namespace sqhoi::codegen

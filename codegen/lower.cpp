@@ -257,10 +257,10 @@ class Lowerer {
 
   // The int16 residual-stream tensors of opt_.int16_streams (see lower.hpp).
   void PlanInt16Streams() {
-    if (opt_.int16_streams.empty()) return;
-    std::map<std::string, std::vector<const Node*>> readers;
     for (const Node& n : g_.temporal.nodes)
-      for (const std::string& in : n.inputs) readers[in].push_back(&n);
+      for (const std::string& in : n.inputs) readers_[in].push_back(&n);
+    if (opt_.int16_streams.empty()) return;
+    const auto& readers = readers_;
     std::set<std::string> outputs(g_.temporal.outputs.begin(), g_.temporal.outputs.end());
     for (const Node& n : g_.temporal.nodes) {
       if (!std::holds_alternative<AddOp>(n.op) && !std::holds_alternative<ConcatOp>(n.op)) continue;
@@ -462,14 +462,21 @@ class Lowerer {
     const std::vector<float>& beta = Data(n, 2);
     const auto cols = static_cast<int32_t>(gamma.size());
     const QuantParams in_q = p_.tensors[ln.input].q;
-    const QuantParams out_q = Calibrated(n.output);
+    // A part of a split token stream whose only reader is the concat that joins
+    // the parts takes the concat's params, so the concat is a copy.
+    const auto r = readers_.find(n.output);
+    const bool joined = r != readers_.end() && r->second.size() == 1 &&
+                        std::holds_alternative<ConcatOp>(r->second[0]->op) &&
+                        OutputType(*r->second[0]) == sqhoi::DType::kInt8;
+    const QuantParams out_q = Calibrated(joined ? r->second[0]->output : n.output);
     std::vector<Requantizer> scale(static_cast<size_t>(cols));
     std::vector<int32_t> bias(static_cast<size_t>(cols));
     ref::LayerNormParams params;
     const Status s = ref::MakeLayerNormParams(gamma.data(), beta.data(), cols, op.eps, in_q.scale, out_q.scale,
                                               out_q.zero_point, scale.data(), bias.data(), &params);
     if (!s.ok()) throw std::runtime_error("lower: layer norm '" + n.output + "': " + s.message);
-    const std::string module = ModuleOf(n.inputs.at(1));
+    // Split token streams run one module's LayerNorm twice: name the second by its output.
+    const std::string module = blob_names_.insert(ModuleOf(n.inputs.at(1))).second ? ModuleOf(n.inputs.at(1)) : n.output;
     ln.gamma = Blob(module + ".channel_scale", sqhoi::DType::kInt32, MakeShape(cols, 2), scale.data(), cols * 8);
     ln.beta = Blob(module + ".channel_bias", sqhoi::DType::kInt32, MakeShape(cols), bias.data(), cols * 4);
     ln.channel_scale_offset = p_.tensors[ln.gamma].offset;
@@ -697,6 +704,8 @@ class Lowerer {
   std::map<std::string, FusedAdd> fused_;  // conv output -> the Add it computes
   std::set<std::string> fused_adds_;
   std::set<std::string> int16_outputs_;  // int16 residual-stream tensors
+  std::map<std::string, std::vector<const Node*>> readers_;  // temporal tensor -> its reader nodes
+  std::set<std::string> blob_names_;      // LayerNorm modules already in the blob
   int32_t step_ = 0;
   bool in_frame_ = true;
   std::string normalized_;

@@ -17,8 +17,9 @@ sqhoi_add_model(TARGET sqhoi_model_edge NAME edge
 # Calibration of the trained package: one sqhoi-synth clip per action from a
 # seed the training dataset does not use (docs/synthetic.md, "Calibration").
 set(SQHOI_TRAINED_OBSERVER minmax CACHE STRING "Range observer of the trained edge package (minmax, percentile, mse)")
-# int16 residual streams (docs/parity.md): the appearance encoder's stream mixes
-# a learned token (|x| <= 1) with backbone features (up to 2e4); int8 loses the token.
+# Split token rows and int16 residual streams (docs/parity.md): the appearance
+# encoder's stream mixes a learned token (|x| <= 1) with backbone features (up to
+# 2e4); under one scale the token is lost.
 set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams of the trained edge package")
 # The hand head's one output scale spans radians and metres: int8 steps are 2 cm.
 set(SQHOI_TRAINED_INT16_LINEARS hand_mlp.fc3 CACHE STRING "sqhoi-codegen --int16-linears of the trained edge package")
@@ -38,6 +39,7 @@ if(SQHOI_DESKTOP)
     OBSERVER ${SQHOI_TRAINED_OBSERVER}
     INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
     INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
+    SPLIT_TOKEN_ROWS
     DEPENDS ${trained_calibration}/index.json)
 endif()
 

@@ -44,7 +44,7 @@ int Run(int argc, char** argv) {
   std::string checkpoint, config_path, calibration = "synthetic:8", name, out, observer = "minmax";
   std::string int16_streams = "none", int16_linears = "none";
   std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
-  bool quiet = false;
+  bool quiet = false, split_token_rows = false;
   int32_t sim_clips = 2;
   app.add_option("--checkpoint", checkpoint, "model.safetensors (F32, PyTorch state_dict names)")->required();
   app.add_option("--config", config_path, "config.json of the model")->required();
@@ -64,6 +64,8 @@ int Run(int argc, char** argv) {
   app.add_option("--int16-linears", int16_linears,
                  "linear nodes (output tensor names, comma list, e.g. hand_mlp.fc3) with an int16 output, or none")
       ->capture_default_str();
+  app.add_flag("--split-token-rows", split_token_rows,
+               "each encoder's learned token row is its own residual stream with its own quantization");
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();
   app.add_option("--sim-clips", sim_clips,
                  "calibration clips replayed through the int8 runtime for the per-tensor error report (0: none)")
@@ -84,7 +86,9 @@ int Run(int argc, char** argv) {
     return 2;
   }
   const Safetensors weights = LoadSafetensors(checkpoint);
-  const Graph graph = BuildGraph(config, weights);
+  GraphOptions graph_options;
+  graph_options.split_token_rows = split_token_rows;
+  const Graph graph = BuildGraph(config, weights, graph_options);
   const FloatExecutor executor(graph);
   auto source = OpenClipSource(calibration, config.frames, config.image_size);
   if (!quiet) std::fprintf(stderr, "sqhoi-codegen: calibrating '%s' on %s\n", name.c_str(), source->Describe().c_str());
@@ -123,6 +127,7 @@ int Run(int argc, char** argv) {
   extras.observer = observer;
   extras.int16_streams = int16_streams;
   extras.int16_linears = int16_linears;
+  extras.split_token_rows = split_token_rows;
   extras.calibration = source->Describe();
   extras.calibration_frames = stats.frames;
   WritePackage(package, extras, out);

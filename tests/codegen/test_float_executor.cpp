@@ -144,6 +144,33 @@ TEST_F(FloatExecutorTest, OutputsDoNotDependOnPaddingFrames) {
   EXPECT_NE(b.at("action_logits"), c.at("action_logits"));
 }
 
+// Split token rows only reorganize the float math (per-row LayerNorm and
+// elementwise adds, per part): every output and every shared tap is the same
+// number, for a full and a warm-up clip; the options follow from the names.
+TEST_F(FloatExecutorTest, SplitTokenRowsGiveTheSameFloatNumbers) {
+  GraphOptions split;
+  split.split_token_rows = true;
+  const Graph g = BuildGraph(config_, checkpoint_, split);
+  const FloatExecutor exec(g);
+  for (const int32_t valid : {config_.frames, 3}) {
+    const auto frames = Frames(valid, 11);
+    const TensorMap a = exec_.RunClip(Clip(frames, 0).data(), FrameBytes() * config_.frames, valid);
+    const TensorMap b = exec.RunClip(Clip(frames, 0).data(), FrameBytes() * config_.frames, valid);
+    for (const auto& name : kOutputs) EXPECT_EQ(a.at(name), b.at(name)) << name;
+    for (const char* name : {"t_img", "x_app", "t_verb", "x_geo", "app_encoder.layers.0.norm1",
+                             "hand_encoder.layers.1.norm2", "app_encoder.layers.1.self_attn.out_proj"})
+      EXPECT_EQ(a.at(name), b.at(name)) << name;
+    EXPECT_EQ(b.count("app_encoder.input"), 0u);
+    EXPECT_EQ(b.at("app_encoder.layers.0.residual1.token").size(), static_cast<size_t>(config_.d_model));
+  }
+  std::vector<std::string> names;
+  for (const auto& [name, info] : g.tensors) names.push_back(name);
+  EXPECT_TRUE(GraphOptionsOfTensors(names).split_token_rows);
+  names.clear();
+  for (const auto& [name, info] : graph_.tensors) names.push_back(name);
+  EXPECT_FALSE(GraphOptionsOfTensors(names).split_token_rows);
+}
+
 TEST_F(FloatExecutorTest, GeometricQueryWithNoPresentFrameGetsZeroCrossAttention) {
   const TensorMap out = exec_.RunTemporal(std::vector<float>(8 * 16, 0.3f), 1);
   for (const char* layer : {"geo_decoder.layers.0", "geo_decoder.layers.1"}) {

@@ -295,6 +295,56 @@ TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
   for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
 }
 
+// Split token rows (GraphOptions): the token row and the other rows of each
+// encoder stream get their own scales; the per-part LayerNorm outputs take the
+// joining concat's params (the concat is a copy). The plan validates, replays
+// soundly, gives the same bits on every variant and tracks the float graph.
+TEST_F(LowerTest, SplitTokenRowsQuantizeTheTokenStreamOnItsOwn) {
+  GraphOptions split;
+  split.split_token_rows = true;
+  const Graph g = BuildGraph(*config_, testing::RandomCheckpoint(*config_, 3), split);
+  FloatExecutor executor(g);
+  auto source = OpenClipSource("synthetic:4:9", config_->frames, config_->image_size);
+  const Observations obs = Calibrate(executor, *source, nullptr);
+  LowerOptions o;
+  o.name = "tiny_split";
+  o.config = ToModelConfig(*config_);
+  o.hand_model = LoadHandModel(std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json");
+  o.int16_streams = {TemporalModules().begin(), TemporalModules().end()};
+  const Package p = Lower(g, obs, o);
+  ASSERT_TRUE(sqhoi::ValidatePlan(p.View()).ok());
+  EXPECT_FALSE(CheckPlanDataflow(p.View()).has_value());
+  std::map<std::string, sqhoi::TensorDesc> by_name;
+  for (size_t t = 0; t < p.tensors.size(); ++t) by_name[p.facts[t].name] = p.tensors[t];
+  const sqhoi::TensorDesc &token = by_name.at("app_encoder.layers.0.residual1.token"),
+                          &rows = by_name.at("app_encoder.layers.0.residual1.rows");
+  EXPECT_EQ(token.dtype, sqhoi::DType::kInt16);
+  EXPECT_EQ(rows.dtype, sqhoi::DType::kInt16);
+  EXPECT_NE(token.q.scale, rows.q.scale);
+  for (const auto& c : p.concats) {
+    const std::string& name = p.facts[c.output].name;
+    if (name != "app_encoder.layers.0.norm1" && name != "hand_encoder.layers.1.norm2") continue;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(p.tensors[c.inputs[i]].q.scale, p.tensors[c.output].q.scale) << name;
+      EXPECT_EQ(p.tensors[c.inputs[i]].q.zero_point, p.tensors[c.output].q.zero_point) << name;
+    }
+  }
+  auto replay = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
+  const auto errors = SimulateQuantized(p, executor, *replay, 2);
+  for (const char* name : {"app_encoder.layers.0.residual1.token", "x_app", "action_logits", "verb_logits",
+                           "noun_logits"}) {
+    ASSERT_TRUE(errors.count(name)) << name;
+    EXPECT_GT(errors.at(name).sqnr_db, 20.0) << name;
+  }
+  const CalibrationClip clip = SyntheticClip(6, 1, config_->frames, config_->image_size);
+  ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
+  const OpOutputs scalar = RunFrames(p, clip, config_->image_size);
+  ASSERT_TRUE(kernels::SetKernelVariant(kernels::BestKernelVariant()).ok());
+  const OpOutputs best = RunFrames(p, clip, config_->image_size);
+  kernels::ResetKernelVariant();
+  for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
+}
+
 TEST_F(LowerTest, UnknownInt16ModuleOrLinearIsAClearError) {
   for (const auto& [streams, linears, what] :
        {std::tuple<std::set<std::string>, std::set<std::string>, std::string>{{"app_decoder"}, {}, "app_decoder"},

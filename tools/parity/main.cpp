@@ -75,6 +75,10 @@ int main(int argc, char** argv) {
   app.add_option("--synthetic-valid", synthetic_valid, "present frames of every synthetic clip (default: cycle T, T/3, 1)");
   app.add_option("--json", json_path, "write the report as JSON (fields: docs/parity.md)");
   app.add_option("--show", show, "tensors printed, worst SQNR first");
+  bool float_features = false;
+  app.add_flag("--float-features", float_features,
+               "feed the clip plan the float backbone features quantized to its input instead of the int8 frame "
+               "plan's: isolates the temporal plan's error");
   app.add_option("--min-tensor-sqnr-db", t.min_tensor_sqnr_db, "every compared tensor's SQNR (dB) at least this");
   app.add_option("--min-tensor-cosine", t.min_tensor_cosine, "every compared tensor's cosine at least this");
   app.add_option("--min-logit-cosine", t.min_logit_cosine, "action/verb/noun logit cosine, min over clips");
@@ -98,7 +102,10 @@ int main(int argc, char** argv) {
     if (checkpoint.empty()) checkpoint = entry->checkpoint;
     if (config.empty()) config = entry->config;
     const sqhoi::codegen::Config cfg = sqhoi::codegen::LoadConfig(config);
-    const sqhoi::codegen::Graph graph = sqhoi::codegen::BuildGraph(cfg, sqhoi::codegen::LoadSafetensors(checkpoint));
+    std::vector<std::string> plan_names;  // the package's graph options follow from its tensor names
+    for (int32_t i = 0; i < plan.tensors.size; ++i) plan_names.push_back(sqhoi::PlanName(plan, plan.tensors[i].name));
+    const sqhoi::codegen::Graph graph = sqhoi::codegen::BuildGraph(cfg, sqhoi::codegen::LoadSafetensors(checkpoint),
+                                                                   sqhoi::codegen::GraphOptionsOfTensors(plan_names));
 
     const sqhoi::ModelConfig& mc = plan.config;
     std::vector<sqhoi::tools::Clip> clips;
@@ -127,7 +134,7 @@ int main(int argc, char** argv) {
                                                   synthetic_valid > 0 ? std::min(synthetic_valid, mc.frames) : valid_cycle[i % 3]));
 
     std::fprintf(stderr, "sqhoi-parity: %s, %zu clips\n", model.c_str(), clips.size());
-    const sqhoi::tools::ParityReport r = sqhoi::tools::RunParity(model, graph, plan, clips);
+    const sqhoi::tools::ParityReport r = sqhoi::tools::RunParity(model, graph, plan, clips, float_features);
     const auto& e = r.e2e;
 
     // Per-tensor table, worst SQNR first.

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "codegen/float_executor.hpp"
+#include "codegen/quantize.hpp"
 #include "runtime/dispatch.hpp"
 #include "runtime/geometry/hand_model.hpp"
 #include "runtime/geometry/mesh.hpp"
@@ -152,7 +153,7 @@ double ChamferMm(const float theta_a[11], const float theta_b[11]) {
 }
 
 ParityReport RunParity(const std::string& model, const codegen::Graph& graph, const Plan& plan,
-                       const std::vector<Clip>& clips) {
+                       const std::vector<Clip>& clips, bool float_features) {
   ParityReport report;
   report.model = model;
   const ModelConfig& c = plan.config;
@@ -197,6 +198,9 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       Compare(floats, taps.values, &report.frame_tensors, &unmatched);
     }
 
+    if (float_features)
+      for (size_t i = 0; i < static_cast<size_t>(clip.valid) * c.d_model; ++i)
+        qfeatures[i] = codegen::QuantizeValue(features[i], plan.tensors[plan.clip_input].q);
     const codegen::TensorMap temporal = exec.RunTemporal(features, clip.valid);
     taps.values.clear();
     Result r;

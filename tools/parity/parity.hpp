@@ -65,8 +65,10 @@ struct ParityReport {
 // the nearest point of the other, surfaces sampled at equal distance.
 double ChamferMm(const float theta_a[11], const float theta_b[11]);
 
-// Runs every clip through the float graph and the int8 plan.
+// Runs every clip through the float graph and the int8 plan. With
+// float_features the clip plan reads the float backbone features quantized to
+// its input (not the int8 frame plan's): the temporal plan's error alone.
 ParityReport RunParity(const std::string& model, const codegen::Graph& graph, const Plan& plan,
-                       const std::vector<Clip>& clips);
+                       const std::vector<Clip>& clips, bool float_features = false);
 
 }  // namespace sqhoi::tools
