@@ -12,7 +12,7 @@
 // Conv2d and FullyConnected have SIMD variants for K = K_h*K_w*C_in <= 4608
 // (larger depths run the scalar reference); Conv2dPacked (filters packed
 // ahead of time, AVX-512 VNNI) is the fast conv path. The attention matmuls,
-// softmax, LayerNorm and int8 Add have AVX-512 variants (active with
+// softmax, LayerNorm, int8 Add and AddMixed have AVX-512 variants (active with
 // kAvx512Vnni); pooling forwards to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
 // matmul ~80 KiB, softmax 16 KiB; no other memory.
 #pragma once
@@ -174,5 +174,12 @@ inline Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, T
                   TensorView<const int16_t> input2, TensorView<int16_t> output) {
   return ref::Add<int16_t>(quant, activation, input1, input2, output);
 }
+
+// ref::AddMixed (int16 residual streams): AVX-512 when kAvx512Vnni is active,
+// else ref. Output may be input1 when it is int16 (in place).
+Status AddMixed(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int16_t> input1,
+                TensorView<const int8_t> input2, TensorView<int16_t> output);
+Status AddMixed(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int8_t> input1,
+                TensorView<const int8_t> input2, TensorView<int16_t> output);
 
 }  // namespace sqhoi::kernels

@@ -92,10 +92,10 @@ Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
   if (Wide(p, a.input1) && Wide(p, a.input2))
     return kernels::Add(quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
   if (Wide(p, a.input1))
-    return ref::AddMixed<int16_t, int8_t, int16_t>(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
-                                                   {In8(p, arena, a.input2), out.shape}, o);
-  return ref::AddMixed<int8_t, int8_t, int16_t>(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
-                                                {In8(p, arena, a.input2), out.shape}, o);
+    return kernels::AddMixed(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+                             {In8(p, arena, a.input2), out.shape}, o);
+  return kernels::AddMixed(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+                           {In8(p, arena, a.input2), out.shape}, o);
 }
 
 Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {

@@ -45,8 +45,6 @@ Status CheckAddQuant(const AddQuant& q, const char* message) {
   return CheckAddMixedQuant<T, T, T>(q, message);
 }
 
-namespace {
-
 template <typename T1, typename T2, typename TOut>
 Status ValidateAddMixed(const AddQuant& quant, ActivationRange activation, const TensorView<const T1>& input1,
                         const TensorView<const T2>& input2, const TensorView<TOut>& output) {
@@ -61,8 +59,6 @@ Status ValidateAddMixed(const AddQuant& quant, ActivationRange activation, const
     return Status::Error(StatusCode::kInvalidArgument, "add: null data pointer");
   return Status::Ok();
 }
-
-}  // namespace
 
 template <typename T>
 Status ValidateAdd(const AddQuant& quant, ActivationRange activation, TensorView<const T> input1,
@@ -130,6 +126,12 @@ template Status Add<int16_t>(const AddQuant&, ActivationRange, TensorView<const 
                              TensorView<const int16_t>, TensorView<int16_t>);
 template Status CheckAddMixedQuant<int16_t, int8_t, int16_t>(const AddQuant&, const char*);
 template Status CheckAddMixedQuant<int8_t, int8_t, int16_t>(const AddQuant&, const char*);
+template Status ValidateAddMixed<int16_t, int8_t, int16_t>(const AddQuant&, ActivationRange,
+                                                           const TensorView<const int16_t>&,
+                                                           const TensorView<const int8_t>&, const TensorView<int16_t>&);
+template Status ValidateAddMixed<int8_t, int8_t, int16_t>(const AddQuant&, ActivationRange,
+                                                          const TensorView<const int8_t>&,
+                                                          const TensorView<const int8_t>&, const TensorView<int16_t>&);
 template Status AddMixed<int16_t, int8_t, int16_t>(const AddQuant&, ActivationRange, TensorView<const int16_t>,
                                                    TensorView<const int8_t>, TensorView<int16_t>);
 template Status AddMixed<int8_t, int8_t, int16_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,

@@ -66,6 +66,9 @@ Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T
 template <typename T1, typename T2, typename TOut>
 Status CheckAddMixedQuant(const AddQuant& q, const char* where_message);
 template <typename T1, typename T2, typename TOut>
+Status ValidateAddMixed(const AddQuant& quant, ActivationRange activation, const TensorView<const T1>& input1,
+                        const TensorView<const T2>& input2, const TensorView<TOut>& output);
+template <typename T1, typename T2, typename TOut>
 Status AddMixed(const AddQuant& quant, ActivationRange activation, TensorView<const T1> input1,
                 TensorView<const T2> input2, TensorView<TOut> output);
 

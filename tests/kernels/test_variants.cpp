@@ -876,6 +876,66 @@ TEST_P(Variant, AddReturnsTheReferenceErrors) {
   both(q, {nullptr, shape}, "add: null data pointer");
 }
 
+// kernels::AddMixed (int16 residual streams) against ref::AddMixed: int16 +
+// int8 and int8 + int8 -> int16, left shift 15, random lengths off the lane
+// width, int16 extremes, int8 -128 / 127 and every int8 zero point class,
+// ReLU / full / random clamps, sums that saturate, in place over the int16
+// input; a quantization ref rejects is rejected with the same message.
+TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
+  std::mt19937_64 rng(227);
+  const int32_t lengths[] = {1, 7, 15, 16, 17, 33, 100, 2176};
+  for (int i = 0; i < 300; ++i) {
+    const int32_t n = lengths[Uniform(rng, 0, 7)];
+    const int32_t zp2 = Uniform(rng, 0, 4) == 0 ? (Uniform(rng, 0, 1) ? -128 : 127) : RandomZeroPoint(rng);
+    const bool wide = i % 2 == 0;  // input1 int16 (zp 0) or int8 (any zp)
+    const int32_t zp1 = wide ? 0 : RandomZeroPoint(rng);
+    const double s1 = std::exp2(Uniform(rng, -160, -20) / 10.0), s2 = std::exp2(Uniform(rng, -80, -20) / 10.0);
+    const double s_out = std::max(s1, s2 / 128) * std::exp2(Uniform(rng, -20, 30) / 10.0);  // small: saturates
+    const oracle::AddParams ap = oracle::MakeAddParams(s1, zp1, s2, zp2, s_out, 0, 15);
+    const ref::AddQuant q{zp1, zp2, 0, 15, {ap.m1.multiplier, ap.m1.shift}, {ap.m2.multiplier, ap.m2.shift},
+                          {ap.m_out.multiplier, ap.m_out.shift}};
+    ref::ActivationRange act = ref::FullRange<int16_t>();
+    if (const int k = Uniform(rng, 0, 2); k == 1) {
+      act = {0, 32767};
+    } else if (k == 2) {
+      const int32_t lo = Uniform(rng, -32768, 32767), hi = Uniform(rng, -32768, 32767);
+      act = {std::min(lo, hi), std::max(lo, hi)};
+    }
+    const Shape shape = MakeShape(n);
+    std::vector<int16_t> a16(static_cast<size_t>(n)), want(a16.size(), 3), got(a16.size(), 5);
+    std::vector<int8_t> a8(a16.size()), b(a16.size());
+    for (auto& v : a16) v = RandomElem<int16_t>(rng);
+    for (auto& v : a8) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    if (i % 10 == 0) std::fill(a16.begin(), a16.end(), int16_t{-32768}), std::fill(b.begin(), b.end(), int8_t{-128});
+    const std::string what = "case " + std::to_string(i) + " n " + std::to_string(n);
+    if (wide) {
+      ASSERT_TRUE((ref::AddMixed<int16_t, int8_t, int16_t>(q, act, {a16.data(), shape}, {b.data(), shape},
+                                                           {want.data(), shape}).ok())) << what;
+      std::vector<int16_t> x = a16;  // in place over the int16 input every other case
+      int16_t* out = i % 4 == 0 ? x.data() : got.data();
+      ASSERT_TRUE(kernels::AddMixed(q, act, {x.data(), shape}, {b.data(), shape}, {out, shape}).ok()) << what;
+      for (int32_t e = 0; e < n; ++e) ASSERT_EQ(out[e], want[static_cast<size_t>(e)]) << "element " << e << " " << what;
+    } else {
+      ASSERT_TRUE((ref::AddMixed<int8_t, int8_t, int16_t>(q, act, {a8.data(), shape}, {b.data(), shape},
+                                                          {want.data(), shape}).ok())) << what;
+      ASSERT_TRUE(kernels::AddMixed(q, act, {a8.data(), shape}, {b.data(), shape}, {got.data(), shape}).ok()) << what;
+      EXPECT_EQ(got, want) << what;
+    }
+  }
+  std::vector<int16_t> a(20), out(20);
+  std::vector<int8_t> b(20);
+  const ref::AddQuant bad{0, 0, 0, 20, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}};  // 2^15 << 20 overflows
+  const Shape shape = MakeShape(20);
+  const Status sw = ref::AddMixed<int16_t, int8_t, int16_t>(bad, ref::FullRange<int16_t>(), {a.data(), shape},
+                                                            {b.data(), shape}, {out.data(), shape});
+  const Status sg = kernels::AddMixed(bad, ref::FullRange<int16_t>(), {a.data(), shape}, {b.data(), shape},
+                                      {out.data(), shape});
+  EXPECT_EQ(sg.code, StatusCode::kUnsupported);
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllVariants, Variant,
                          ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
                                            KernelVariant::kNeonDot),
