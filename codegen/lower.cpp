@@ -611,11 +611,14 @@ class Lowerer {
 
   void Lower(const Node& n, const SuperquadricDecodeOp&) {
     LutOp_ l;
-    l.input = In(n, 0);
+    l.input = In(n, 0, true);
     p_.theta_raw = l.input;
     if (p_.tensors[l.input].shape.elements() != kThetaSize)
       throw std::runtime_error("lower: superquadric decode input must have 11 values");
-    const QuantParams in_q = p_.tensors[l.input].q;
+    // An int16 theta_raw (--int16-linears theta_raw) keeps its bits for the runtime's
+    // float decode; the table sees it at 1/256 of its resolution (LutIndexOfInt16).
+    QuantParams in_q = p_.tensors[l.input].q;
+    if (p_.tensors[l.input].dtype == sqhoi::DType::kInt16) in_q.scale *= 256.0f;
     const QuantParams out_q = Calibrated(n.output);
     std::vector<int8_t> table(static_cast<size_t>(kThetaSize) * 256);
     for (int q = -128; q < 128; ++q) {

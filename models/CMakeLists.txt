@@ -22,7 +22,9 @@ set(SQHOI_TRAINED_OBSERVER minmax CACHE STRING "Range observer of the trained ed
 # 2e4); under one scale the token is lost.
 set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams of the trained edge package")
 # The hand head's one output scale spans radians and metres: int8 steps are 2 cm.
-set(SQHOI_TRAINED_INT16_LINEARS hand_mlp.fc3 CACHE STRING "sqhoi-codegen --int16-linears of the trained edge package")
+# theta_raw likewise mixes exponents, sizes, angles and translations.
+set(SQHOI_TRAINED_INT16_LINEARS "hand_mlp.fc3,theta_raw" CACHE STRING
+    "sqhoi-codegen --int16-linears of the trained edge package")
 if(SQHOI_DESKTOP)
   set(trained_calibration ${CMAKE_CURRENT_BINARY_DIR}/edge_trained_calibration)
   add_custom_command(

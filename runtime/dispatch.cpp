@@ -203,15 +203,20 @@ Status RunConcat(const Plan& p, const ConcatOp& c, uint8_t* arena) {
   return Status::Ok();
 }
 
-Status RunLut(const Plan& p, const LutOp& l, uint8_t* arena) {
+template <typename TIn>
+Status RunLutOf(const Plan& p, const LutOp& l, const TIn* in, uint8_t* arena) {
   const int8_t* table = Blob<int8_t>(p, l.table_offset);
-  const int8_t* in = In8(p, arena, l.input);
   int8_t* out = Out8(p, arena, l.output);
   const int32_t n = static_cast<int32_t>(p.tensors[l.output].shape.elements());
   if (l.channels == 1) return ref::TableLookup(table, {in, MakeShape(n)}, {out, MakeShape(n)});
   for (int32_t i = 0; i < n; ++i)  // one table per channel: element by element
     SQHOI_RETURN_IF_ERROR(ref::TableLookup(table + (i % l.channels) * 256, {in + i, MakeShape(1)}, {out + i, MakeShape(1)}));
   return Status::Ok();
+}
+
+Status RunLut(const Plan& p, const LutOp& l, uint8_t* arena) {
+  if (Wide(p, l.input)) return RunLutOf(p, l, In16(p, arena, l.input), arena);
+  return RunLutOf(p, l, In8(p, arena, l.input), arena);
 }
 
 }  // namespace

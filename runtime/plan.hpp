@@ -208,7 +208,9 @@ struct ConcatOp {
   Requantizer input_scales[kMaxInputs];
 };
 
-// int8 -> int8 elementwise table, 256 entries indexed by q + 128. With
+// int8 -> int8 elementwise table, 256 entries indexed by q + 128 (an int16
+// symmetric input indexes by its value rounded to 1/256 of its resolution,
+// ref::LutIndexOfInt16; the table is built at 256x the input scale). With
 // channels > 1 the input is [.., channels] and channel c uses table c
 // (e.g. decoding theta_raw into theta per parameter).
 struct LutOp {
@@ -281,7 +283,7 @@ struct Plan {
   int16_t action_logits = kNoTensor;   // int8 [actions]
   int16_t verb_logits = kNoTensor;     // int8 [verbs]
   int16_t noun_logits = kNoTensor;     // int8 [nouns]
-  int16_t theta_raw = kNoTensor;       // int8 [11], before decode
+  int16_t theta_raw = kNoTensor;       // int8 or int16 [11], before decode
   int16_t hand_params = kNoTensor;     // int8 or int16 [N, t*2*61] = [T, 2, 61] in memory
 
   HandModelTable hand_model = {};  // must pass geometry::validate

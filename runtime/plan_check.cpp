@@ -207,7 +207,9 @@ Status CheckConcat(const Plan& p, const ConcatOp& c) {
 }
 
 Status CheckLut(const Plan& p, const LutOp& l) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.input, false, DType::kInt8, "lut: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "lut: input index"));
+  if (T(p, l.input).dtype == DType::kInt16 && T(p, l.input).q.zero_point != 0)
+    return Invalid("lut: an int16 input must be symmetric", 0, T(p, l.input).q.zero_point);
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.output, true, DType::kInt8, "lut: output index"));
   if (T(p, l.output).shape.elements() != T(p, l.input).shape.elements()) return Invalid("lut: output elements != input");
   if (l.channels < 1 || Cols(T(p, l.input)) % l.channels != 0 || (l.channels > 1 && Cols(T(p, l.input)) != l.channels))
@@ -266,11 +268,11 @@ Status CheckIo(const Plan& p) {
       {p.action_logits, c.actions, "plan: action_logits index or length"},
       {p.verb_logits, c.verbs, "plan: verb_logits index or length"},
       {p.noun_logits, c.nouns, "plan: noun_logits index or length"},
-      {p.theta_raw, kThetaSize, "plan: theta_raw index or length"},
+      {p.theta_raw, kThetaSize, "plan: theta_raw index or length"},  // int8 or int16
       {p.hand_params, int64_t{c.frames} * 2 * kHandParamsPerHand, "plan: hand_params index or length"},
   };
   for (const Output& o : outputs) {
-    SQHOI_RETURN_IF_ERROR(o.index == p.hand_params ? CheckIndex8or16(p, o.index, true, o.what)
+    SQHOI_RETURN_IF_ERROR(o.index == p.hand_params || o.index == p.theta_raw ? CheckIndex8or16(p, o.index, true, o.what)
                                                    : CheckIndex(p, o.index, true, DType::kInt8, o.what));
     if (T(p, o.index).shape.elements() != o.elements) return Invalid(o.what, o.elements, T(p, o.index).shape.elements());
   }

@@ -114,6 +114,17 @@ Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorVi
   return Status::Ok();
 }
 
+Status TableLookup(const int8_t* table, TensorView<const int16_t> input, TensorView<int8_t> output) {
+  if (table == nullptr) return Status::Error(StatusCode::kInvalidArgument, "table lookup: null table");
+  if (!(input.shape == output.shape))
+    return Status::Error(StatusCode::kInvalidArgument, "table lookup: input shape differs from output", output.size(), input.size());
+  if (input.data == nullptr || output.data == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "table lookup: null data pointer");
+  const int64_t n = output.size();
+  for (int64_t i = 0; i < n; ++i) output.data[i] = table[LutIndexOfInt16(input.data[i]) + 128];
+  return Status::Ok();
+}
+
 template Status CheckAddQuant<int8_t>(const AddQuant&, const char*);
 template Status CheckAddQuant<int16_t>(const AddQuant&, const char*);
 template Status ValidateAdd<int8_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,

@@ -87,4 +87,14 @@ Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, Ten
 inline constexpr int kLutEntries = 256;
 Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output);
 
+// int16 input (symmetric, scale s): the table is indexed by the input rounded
+// to 1/256 of its resolution, i.e. by the int8 value at scale 256 s:
+// k = clamp((q + 128) >> 8, -128, 127) (round half up), out = table[k + 128].
+// The int16 value stays exact for other readers (the runtime's float decode).
+Status TableLookup(const int8_t* table, TensorView<const int16_t> input, TensorView<int8_t> output);
+constexpr int32_t LutIndexOfInt16(int32_t q) {
+  const int32_t k = (q + 128) >> 8;  // arithmetic shift: floor((q + 128) / 256)
+  return k > 127 ? 127 : k;
+}
+
 }  // namespace sqhoi::ref

@@ -225,11 +225,12 @@ TEST_F(LowerTest, QuantizedSimulationTracksTheFloatReference) {
 // ValidatePlan and the replayed dataflow check.
 TEST_F(LowerTest, Int16StreamsWidenExactlyTheResidualStreams) {
   const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
-  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"});
+  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3", "theta_raw"});
   const sqhoi::Status valid = sqhoi::ValidatePlan(p.View());
   ASSERT_TRUE(valid.ok()) << valid.message;
   EXPECT_FALSE(CheckPlanDataflow(p.View()).has_value());
-  std::set<std::string> wide, expected{"app_encoder.input", "hand_encoder.input", "hand_mlp.fc3", "hand_params"};
+  std::set<std::string> wide, expected{"app_encoder.input", "hand_encoder.input", "hand_mlp.fc3", "hand_params",
+                                       "theta_raw"};
   for (const std::string& m : TemporalModules())
     for (int32_t i = 0; i < config_->layers; ++i) {
       const std::string layer = m + ".layers." + std::to_string(i);
@@ -267,9 +268,9 @@ TEST_F(LowerTest, Int16StreamsTrackTheFloatReferenceAtLeastAsWellAsInt8) {
   const auto narrow = SimulateQuantized(LowerWith(ObserverKind::kMinMax), executor, *source, 2);
   auto source2 = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
   const auto wide =
-      SimulateQuantized(LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"}), executor, *source2, 2);
+      SimulateQuantized(LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3", "theta_raw"}), executor, *source2, 2);
   for (const char* name : {"app_encoder.layers.0.residual1", "hand_encoder.input", "hand_mlp.fc3", "app_encoder.out",
-                           "action_logits", "verb_logits", "noun_logits", "theta"}) {
+                           "action_logits", "verb_logits", "noun_logits", "theta_raw", "theta"}) {
     const auto w = wide.find(name), n = narrow.find(name);
     ASSERT_NE(w, wide.end()) << name;
     ASSERT_NE(n, narrow.end()) << name;
@@ -283,7 +284,7 @@ TEST_F(LowerTest, Int16StreamsTrackTheFloatReferenceAtLeastAsWellAsInt8) {
 // SIMD variant (the int16 LayerNorm input has an AVX-512 path).
 TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
   const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
-  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3"});
+  const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3", "theta_raw"});
   const CalibrationClip clip = SyntheticClip(6, 1, config_->frames, config_->image_size);
   ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
   const OpOutputs scalar = RunFrames(p, clip, config_->image_size);

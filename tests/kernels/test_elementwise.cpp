@@ -238,5 +238,27 @@ TEST(TableLookup, MapsEveryInt8ThroughTheTable) {
                "table lookup: null table");
 }
 
+// int16 input: every value indexes the table entry of its value rounded (half
+// up) to a multiple of 256, clamped to the int8 range.
+TEST(TableLookup, MapsEveryInt16ByItsRoundedTopByte) {
+  int8_t table[kLutEntries];
+  for (int i = 0; i < kLutEntries; ++i) table[i] = static_cast<int8_t>(i - 128);  // identity: out = index
+  std::vector<int16_t> x;
+  for (int v = -32768; v <= 32767; ++v) x.push_back(static_cast<int16_t>(v));
+  std::vector<int8_t> out(x.size());
+  const Shape shape = MakeShape(static_cast<int32_t>(x.size()));
+  ASSERT_TRUE(TableLookup(table, {x.data(), shape}, {out.data(), shape}).ok());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double want = std::clamp(std::floor(x[i] / 256.0 + 0.5), -128.0, 127.0);
+    ASSERT_EQ(out[i], static_cast<int8_t>(want)) << x[i];
+  }
+  EXPECT_EQ(out[0], -128);       // -32768
+  EXPECT_EQ(out.back(), 127);    // 32767 rounds to 128, clamped
+  EXPECT_EQ(LutIndexOfInt16(127), 0);
+  EXPECT_EQ(LutIndexOfInt16(128), 1);   // the tie rounds up
+  EXPECT_EQ(LutIndexOfInt16(-128), 0);
+  EXPECT_EQ(LutIndexOfInt16(-129), -1);
+}
+
 }  // namespace
 }  // namespace sqhoi::ref
