@@ -11,6 +11,7 @@
 #include "codegen/safetensors.hpp"
 #include "runtime/geometry/evaluate.hpp"
 #include "sqhoi_generated/hand_model_data.hpp"
+#include "tools/synth/families.hpp"
 #include "tools/synth/synth.hpp"
 
 using namespace sqhoi::synth;
@@ -236,4 +237,52 @@ TEST(Synth, BadInputNamesTheProblem) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/config.json"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+// Scale-free silhouette cues of a family (the depth, so the absolute size, is unknown).
+struct Cues {
+  Range height_over_width, depth_over_width, front_roundness, section_roundness;
+};
+Cues CuesOf(const ShapeFamily& f) {
+  const Range ay = f.round ? Range{f.ax.lo * 0.95f, f.ax.hi * 1.05f} : f.ay;
+  const Range width = f.ax, height = f.faces_camera ? ay : f.az, depth = f.faces_camera ? f.az : ay;
+  const Range depth_over_width = f.round ? Range{0.95f, 1.05f} : Range{depth.lo / width.hi, depth.hi / width.lo};
+  // The front silhouette's corners follow e2 for a panel facing the camera, e1 for an upright object.
+  return {{height.lo / width.hi, height.hi / width.lo}, depth_over_width,
+          f.faces_camera ? f.e2 : f.e1, f.faces_camera ? f.e1 : f.e2};
+}
+// Ratio ranges apart by at least 15%, exponent ranges by at least 0.2 (the old lotion and spray were not).
+bool RatiosApart(Range a, Range b) { return a.hi * 1.15f < b.lo || b.hi * 1.15f < a.lo; }
+bool ExponentsApart(Range a, Range b) { return a.hi + 0.2f < b.lo || b.hi + 0.2f < a.lo; }
+
+}  // namespace
+
+TEST(Synth, NounFamiliesDifferInAScaleFreeCue) {
+  const SynthConfig c = SmallConfig();
+  for (size_t i = 0; i < c.nouns.size(); ++i)
+    for (size_t j = i + 1; j < c.nouns.size(); ++j) {
+      const Cues a = CuesOf(FamilyForNoun(c.nouns[i])), b = CuesOf(FamilyForNoun(c.nouns[j]));
+      const bool apart = RatiosApart(a.height_over_width, b.height_over_width) ||
+                         RatiosApart(a.depth_over_width, b.depth_over_width) ||
+                         ExponentsApart(a.front_roundness, b.front_roundness) ||
+                         ExponentsApart(a.section_roundness, b.section_roundness);
+      EXPECT_TRUE(apart) << c.nouns[i] << " and " << c.nouns[j] << " overlap in every silhouette cue";
+    }
+}
+
+TEST(Synth, ThetaShapeLiesInTheNounsFamily) {
+  const SynthConfig c = SmallConfig(1, 32);
+  for (int action = 0; action < static_cast<int>(c.actions.size()); ++action)
+    for (uint64_t seed : {3u, 4u}) {
+      ClipStream s(c, seed, action);
+      const ShapeFamily f = FamilyForNoun(c.nouns[s.info().noun]);
+      const float* th = s.info().theta;
+      const Range ay = f.round ? Range{th[2] * 0.95f, th[2] * 1.05f} : f.ay;
+      const std::pair<float, Range> checks[] = {{th[0], f.e1}, {th[1], f.e2}, {th[2], f.ax}, {th[3], ay}, {th[4], f.az}};
+      for (const auto& [value, range] : checks)
+        EXPECT_TRUE(value >= range.lo - 1e-6f && value <= range.hi + 1e-6f) << "action " << action << " seed " << seed << ": " << value
+                                                            << " outside " << range.lo << ".." << range.hi;
+    }
 }

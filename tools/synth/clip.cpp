@@ -117,7 +117,7 @@ std::vector<uint8_t> SerializeClip(const Clip& clip, uint64_t seed) {
   st.tensors["label.hand_params"] = codegen::MakeF32({T, 2, kHandParams}, params);
   st.tensors["label.joints"] = codegen::MakeF32({T, 2, kKeypoints, 3}, joints);
   st.tensors["label.hand_visible"] = std::move(visible);
-  st.metadata["generator"] = "sqhoi-synth 1";
+  st.metadata["generator"] = kGeneratorVersion;
   st.metadata["seed"] = std::to_string(seed);
   return codegen::SerializeSafetensors(st);
 }

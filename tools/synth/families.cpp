@@ -4,18 +4,27 @@
 
 namespace sqhoi::synth {
 
+// Each family differs from the others in at least one scale-free silhouette cue (aspect ratio, corner
+// roundness, thickness) by a clear gap, because the depth and so the absolute size are unknown.
+// Sizes in pixels at 0.34 m and f = 110 px: about 650 px per metre of semi-axis.
 ShapeFamily FamilyForNoun(const std::string& noun) {
   //                     e1            e2            ax              ay              az
-  if (noun == "book") return {{0.1f, 0.25f}, {0.1f, 0.25f}, {0.065f, 0.085f}, {0.09f, 0.115f}, {0.012f, 0.022f}, false, true};
-  if (noun == "espresso") return {{0.2f, 0.45f}, {0.8f, 1.1f}, {0.026f, 0.034f}, {0, 0}, {0.035f, 0.05f}, true};
-  if (noun == "lotion") return {{0.35f, 0.7f}, {0.6f, 1.0f}, {0.028f, 0.036f}, {0.018f, 0.026f}, {0.065f, 0.085f}};
-  if (noun == "spray") return {{0.15f, 0.35f}, {0.85f, 1.1f}, {0.022f, 0.03f}, {0, 0}, {0.075f, 0.1f}, true};
-  if (noun == "milk") return {{0.15f, 0.35f}, {0.15f, 0.35f}, {0.033f, 0.043f}, {0, 0}, {0.08f, 0.1f}, true};
-  // Squat tin: height / radius 0.6-1.0, where espresso is 1.0-1.9.
-  if (noun == "cocoa") return {{0.15f, 0.35f}, {0.85f, 1.1f}, {0.04f, 0.05f}, {0, 0}, {0.028f, 0.038f}, true};
-  // Pillow-shaped bag: the only flat, rounded noun (a tube would differ from spray by size alone).
-  if (noun == "chips") return {{0.5f, 0.8f}, {0.3f, 0.5f}, {0.06f, 0.075f}, {0.015f, 0.025f}, {0.08f, 0.1f}};
-  if (noun == "cappuccino") return {{0.15f, 0.35f}, {0.15f, 0.35f}, {0.045f, 0.06f}, {0.028f, 0.036f}, {0.06f, 0.075f}};
+  // Flat sharp panel facing the camera, portrait 1.3-1.5.
+  if (noun == "book") return {{0.1f, 0.2f}, {0.1f, 0.2f}, {0.055f, 0.065f}, {0.075f, 0.09f}, {0.01f, 0.016f}, false, true};
+  // Barrel-shaped cup: rounded profile (e1 0.6-0.8), height / radius 1.1-1.4.
+  if (noun == "espresso") return {{0.6f, 0.8f}, {0.9f, 1.0f}, {0.028f, 0.033f}, {0, 0}, {0.034f, 0.044f}, true};
+  // Flattened bottle with rounded ends (e1 0.75-0.95), height / width 1.8-2.3, depth / width 0.45-0.6.
+  if (noun == "lotion") return {{0.75f, 0.95f}, {0.5f, 0.8f}, {0.03f, 0.034f}, {0.015f, 0.019f}, {0.06f, 0.072f}};
+  // Tall sharp-edged can: height / radius 3.3-4.3.
+  if (noun == "spray") return {{0.15f, 0.3f}, {0.9f, 1.0f}, {0.02f, 0.023f}, {0, 0}, {0.075f, 0.09f}, true};
+  // Tall sharp square carton: height / width 2.3-2.7.
+  if (noun == "milk") return {{0.1f, 0.2f}, {0.1f, 0.2f}, {0.03f, 0.034f}, {0, 0}, {0.075f, 0.085f}, true};
+  // Squat sharp tin: height / radius 0.4-0.6 (espresso 1.1-1.4).
+  if (noun == "cocoa") return {{0.1f, 0.25f}, {0.9f, 1.0f}, {0.042f, 0.048f}, {0, 0}, {0.019f, 0.027f}, true};
+  // Pillow bag: rounded square front (e1 0.5-0.7, height / width 0.9-1.15), thin (depth / width 0.2-0.3).
+  if (noun == "chips") return {{0.5f, 0.7f}, {0.4f, 0.6f}, {0.066f, 0.075f}, {0.015f, 0.021f}, {0.066f, 0.078f}};
+  // Sharp near-cube box: every side ratio 0.85-1.2.
+  if (noun == "cappuccino") return {{0.1f, 0.2f}, {0.1f, 0.2f}, {0.045f, 0.052f}, {0.042f, 0.05f}, {0.044f, 0.052f}};
   // Unknown noun: a family from the name's FNV-1a hash, so any config works.
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : noun) h = (h ^ c) * 1099511628211ull;

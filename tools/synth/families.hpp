@@ -1,7 +1,7 @@
 // Shape family of each noun: superquadric exponent and semi-axis ranges
-// (metres). Several nouns share a family type (cylinders: espresso, cocoa,
-// spray, lotion; boxes: milk, cappuccino, book; chips is a pillow bag) and
-// differ in proportions, which survive the unknown depth, not colour.
+// (metres). Every pair of known nouns differs clearly in a scale-free
+// silhouette cue (aspect ratio, thickness, corner roundness), which survives
+// the unknown depth; colour never identifies a noun.
 #pragma once
 
 #include <string>

@@ -40,12 +40,24 @@ int RunDataset(const std::string& config_path, const std::string& out, uint64_t 
   fs::create_directories(root / "clips");
   fs::create_directories(root / "splits");
   if (pngs) fs::create_directories(root / "png");
+  // Resume only clips of this generator version: an older version's clips of the same seed differ.
+  const fs::path stamp = root / "generator";
+  std::string found;
+  if (std::ifstream in(stamp); in) std::getline(in, found);
+  const bool resume = found == kGeneratorVersion;
+  if (!resume && !fs::is_empty(root / "clips"))
+    std::fprintf(stderr, "sqhoi-synth: %s holds clips of '%s', not '%s': rendering them again\n", out.c_str(),
+                 found.empty() ? "an unknown version" : found.c_str(), kGeneratorVersion);
+  {
+    std::ofstream s(stamp);
+    if (!(s << kGeneratorVersion << "\n")) throw std::runtime_error("sqhoi-synth: cannot write '" + stamp.string() + "'");
+  }
   nlohmann::json index = nlohmann::json::array();
   const auto start = std::chrono::steady_clock::now();
   for (size_t i = 0; i < plan.size(); ++i) {
     const DatasetEntry& e = plan[i];
     const fs::path file = root / e.file;
-    if (!fs::exists(file)) {  // resumable: existing clips are kept (same seed -> same bytes)
+    if (!resume || !fs::exists(file)) {  // resumable: existing clips are kept (same seed -> same bytes)
       const Clip clip = GenerateClip(config, e.seed, e.action);
       WriteClip(clip, e.seed, file.string());
       if (pngs && i < 72) WriteStripPng(clip, (root / "png" / (file.stem().string() + ".png")).string(), 2);

@@ -560,8 +560,8 @@ ClipStream::ClipStream(const SynthConfig& config, uint64_t seed, int action) : s
   const ShapeFamily fam = FamilyForNoun(config.nouns[sc.info.noun]);
   sc.shape = SampleShape(rng, fam);
   sc.base = BaseRotation(rng, fam);
-  sc.centre = {static_cast<float>(rng.uniform(-0.05, 0.05)), static_cast<float>(rng.uniform(0.0, 0.06)),
-               static_cast<float>(rng.uniform(0.36, 0.5))};
+  sc.centre = {static_cast<float>(rng.uniform(-0.04, 0.04)), static_cast<float>(rng.uniform(0.0, 0.04)),
+               static_cast<float>(rng.uniform(0.28, 0.4))};
   sc.texture = RandomTexture(rng);
   {
     geometry::Superquadric at_rest = sc.shape;

@@ -42,6 +42,9 @@ uint64_t SplitMix64(uint64_t x);
 // Seed of clip `index` of a dataset with seed `seed`.
 uint64_t ClipSeed(uint64_t seed, uint64_t index);
 
+// Written into every clip and dataset; bump it whenever the same seed gives other pixels or labels.
+inline constexpr const char* kGeneratorVersion = "sqhoi-synth 2";
+
 inline constexpr int kHandParams = geometry::kHandParams;
 inline constexpr int kKeypoints = geometry::kHandKeypoints;
 
