@@ -607,11 +607,13 @@ ClipStream::ClipStream(const SynthConfig& config, uint64_t seed, int action) : s
   sc.cam_shift = {static_cast<float>(rng.uniform(-0.015, 0.015)), static_cast<float>(rng.uniform(-0.015, 0.015)),
                   static_cast<float>(rng.uniform(-0.015, 0.015))};
 
-  // Clutter: other nouns' shapes (similar families) behind the object, and a container for take out / put in.
+  // Clutter: generic superquadrics behind the object, and a container for take out / put in. Not the nouns'
+  // families: the backbone pools the whole frame, so another noun's shape in view would make the label ambiguous.
   const int n_clutter = rng.below(4);
+  const ShapeFamily generic{{0.1f, 1.0f}, {0.1f, 1.0f}, {0.02f, 0.06f}, {0.02f, 0.06f}, {0.02f, 0.07f}};
   for (int i = 0; i < n_clutter; ++i) {
     Clutter c;
-    c.sq = SampleShape(rng, FamilyForNoun(config.nouns[rng.below(static_cast<int>(config.nouns.size()))]));
+    c.sq = SampleShape(rng, generic);
     c.sq.rotation = BaseRotation(rng, ShapeFamily{});
     c.sq.translation = {static_cast<float>(rng.uniform(-0.3, 0.3)), static_cast<float>(rng.uniform(-0.02, 0.12)),
                         static_cast<float>(rng.uniform(0.55, 0.9))};

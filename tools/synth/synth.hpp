@@ -43,7 +43,7 @@ uint64_t SplitMix64(uint64_t x);
 uint64_t ClipSeed(uint64_t seed, uint64_t index);
 
 // Written into every clip and dataset; bump it whenever the same seed gives other pixels or labels.
-inline constexpr const char* kGeneratorVersion = "sqhoi-synth 2";
+inline constexpr const char* kGeneratorVersion = "sqhoi-synth 3";
 
 inline constexpr int kHandParams = geometry::kHandParams;
 inline constexpr int kKeypoints = geometry::kHandKeypoints;
