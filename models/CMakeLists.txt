@@ -20,6 +20,11 @@ set(SQHOI_TRAINED_OBSERVER minmax CACHE STRING "Range observer of the trained ed
 # Split token rows and int16 residual streams (docs/parity.md): the appearance
 # encoder's stream mixes a learned token (|x| <= 1) with backbone features (up to
 # 2e4); under one scale the token is lost.
+option(SQHOI_TRAINED_SPLIT_TOKEN_ROWS "sqhoi-codegen --split-token-rows for the trained edge package" ON)
+set(trained_split)
+if(SQHOI_TRAINED_SPLIT_TOKEN_ROWS)
+  set(trained_split SPLIT_TOKEN_ROWS)
+endif()
 set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams of the trained edge package")
 # The hand head's one output scale spans radians and metres: int8 steps are 2 cm.
 # theta_raw likewise mixes exponents, sizes, angles and translations.
@@ -41,7 +46,7 @@ if(SQHOI_DESKTOP)
     OBSERVER ${SQHOI_TRAINED_OBSERVER}
     INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
     INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
-    SPLIT_TOKEN_ROWS
+    ${trained_split}
     DEPENDS ${trained_calibration}/index.json)
 endif()
 

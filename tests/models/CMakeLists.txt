@@ -13,12 +13,12 @@ endif()
 if(TARGET sqhoi_model_edge_trained)
   sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)
   target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # Task-level parity of the trained package (split token rows, int16 residual streams
-  # and hand head) on the first 36 S0 test clips (one per action), rendered in memory
-  # (docs/parity.md). MEPE +0.5 mm is issue 8's target; measured: MEPE +0.12 mm, action
-  # drop 0.00 points (two flips that cancel), agreement min 34/36 (action), theta error
-  # <= 0.09, joints 3.2 mm. Issue 8's agreement target (>= 99%) is not met: the float
-  # model's action margins are below the int8 logit error on ~6% of clips.
+  # Task-level parity of the trained package (split token rows, int16 residual streams,
+  # hand head and theta_raw) on the first 36 S0 test clips (one per action), rendered in
+  # memory (docs/parity.md). MEPE +0.5 mm is issue 8's target; measured: MEPE +0.08 mm,
+  # action drop 2.78 points (one clip of 36), agreement min 34/36 (noun), theta error
+  # <= 0.12, joints 3.1 mm. On the full S0 test split the action drop is 0.00 points;
+  # issue 8's agreement target (>= 99%) is met by verb only there (action 97.9%).
   add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 36
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
            --max-mepe-increase-mm 0.5 --max-action-top1-drop 3 --min-top1-agreement 0.9
