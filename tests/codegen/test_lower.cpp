@@ -253,9 +253,11 @@ TEST_F(LowerTest, Int16StreamsWidenExactlyTheResidualStreams) {
   }
   // Only the stream modules change: the same plan with one module keeps the others int8.
   const Package app = LowerWith(ObserverKind::kMinMax, true, {"app_encoder"});
-  for (size_t t = 0; t < app.tensors.size(); ++t)
-    if (app.tensors[t].dtype == sqhoi::DType::kInt16)
+  for (size_t t = 0; t < app.tensors.size(); ++t) {
+    if (app.tensors[t].dtype == sqhoi::DType::kInt16) {
       EXPECT_EQ(app.facts[t].name.rfind("app_encoder.", 0), 0u) << app.facts[t].name;
+    }
+  }
 }
 
 // The widened plan, run by sqhoi::Runtime, tracks the float reference at least
