@@ -15,10 +15,10 @@ if(TARGET sqhoi_model_edge_trained)
   target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Task-level parity of the trained package (split token rows, int16 residual streams,
   # hand head and theta_raw) on the first 36 S0 test clips (one per action), rendered in
-  # memory (docs/parity.md). MEPE +0.5 mm is issue 8's target; measured: MEPE +0.08 mm,
-  # action drop 2.78 points (one clip of 36), agreement min 34/36 (noun), theta error
-  # <= 0.12, joints 3.1 mm. On the full S0 test split the action drop is 0.00 points;
-  # issue 8's agreement target (>= 99%) is met by verb only there (action 97.9%).
+  # memory (docs/parity.md). MEPE +0.5 mm is issue 8's target; measured: MEPE +0.30 mm,
+  # action drop -2.78 points (int8 one clip better), agreement min 35/36, theta error
+  # <= 0.085, joints 3.3 mm. On the full S0 test split: action drop 0.35 points, MEPE
+  # +0.04 mm; issue 8's agreement target (>= 99%) is met by verb only (action 98.3%).
   add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 36
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
            --max-mepe-increase-mm 0.5 --max-action-top1-drop 3 --min-top1-agreement 0.9
