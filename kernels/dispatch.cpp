@@ -551,6 +551,19 @@ SQHOI_LAYERNORM_OVERLOAD(int16_t, int16_t)
 
 // ---- Add -----------------------------------------------------------------------
 
+#if defined(SQHOI_X86_KERNELS)
+namespace {
+
+// A validated ADD as the SIMD job's plain data (input2 is the job's `input`).
+simd::ResidualAdd SimdAdd(const ref::AddQuant& quant, ref::ActivationRange activation, const int8_t* input2) {
+  return {input2, quant.input1_zero_point, quant.input2_zero_point, quant.output_zero_point,
+          quant.left_shift, quant.input1.multiplier, quant.input1.shift, quant.input2.multiplier,
+          quant.input2.shift, quant.output.multiplier, quant.output.shift, activation.min, activation.max};
+}
+
+}  // namespace
+#endif
+
 Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const int8_t> input1,
            TensorView<const int8_t> input2, TensorView<int8_t> output) {
 #if defined(SQHOI_X86_KERNELS)
@@ -558,9 +571,7 @@ Status Add(const ref::AddQuant& quant, ref::ActivationRange activation, TensorVi
     SQHOI_RETURN_IF_ERROR(ref::ValidateAdd<int8_t>(quant, activation, input1, input2, output));
     simd::AddJob j;
     j.input1 = input1.data;
-    j.add = {input2.data, quant.input1_zero_point, quant.input2_zero_point, quant.output_zero_point,
-             quant.left_shift, quant.input1.multiplier, quant.input1.shift, quant.input2.multiplier,
-             quant.input2.shift, quant.output.multiplier, quant.output.shift, activation.min, activation.max};
+    j.add = SimdAdd(quant, activation, input2.data);
     j.output = output.data;
     j.count = output.size();
     simd::AddAvx512(j);
@@ -583,9 +594,7 @@ Status AddMixedDispatch(const ref::AddQuant& quant, ref::ActivationRange activat
       j.input1_int16 = input1.data;
     else
       j.input1_int8 = input1.data;
-    j.add = {input2.data, quant.input1_zero_point, quant.input2_zero_point, quant.output_zero_point,
-             quant.left_shift, quant.input1.multiplier, quant.input1.shift, quant.input2.multiplier,
-             quant.input2.shift, quant.output.multiplier, quant.output.shift, activation.min, activation.max};
+    j.add = SimdAdd(quant, activation, input2.data);
     j.output = output.data;
     j.count = output.size();
     simd::AddMixedAvx512(j);

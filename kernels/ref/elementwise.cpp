@@ -103,26 +103,31 @@ Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, Ten
   return Status::Ok();
 }
 
-Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output) {
+namespace {
+
+constexpr int32_t LutIndex(int8_t q) { return q; }
+constexpr int32_t LutIndex(int16_t q) { return LutIndexOfInt16(q); }
+
+template <typename TIn>
+Status TableLookupOf(const int8_t* table, const TensorView<const TIn>& input, const TensorView<int8_t>& output) {
   if (table == nullptr) return Status::Error(StatusCode::kInvalidArgument, "table lookup: null table");
   if (!(input.shape == output.shape))
     return Status::Error(StatusCode::kInvalidArgument, "table lookup: input shape differs from output", output.size(), input.size());
   if (input.data == nullptr || output.data == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "table lookup: null data pointer");
   const int64_t n = output.size();
-  for (int64_t i = 0; i < n; ++i) output.data[i] = table[int32_t{input.data[i]} + 128];
+  for (int64_t i = 0; i < n; ++i) output.data[i] = table[LutIndex(input.data[i]) + 128];
   return Status::Ok();
 }
 
+}  // namespace
+
+Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output) {
+  return TableLookupOf(table, input, output);
+}
+
 Status TableLookup(const int8_t* table, TensorView<const int16_t> input, TensorView<int8_t> output) {
-  if (table == nullptr) return Status::Error(StatusCode::kInvalidArgument, "table lookup: null table");
-  if (!(input.shape == output.shape))
-    return Status::Error(StatusCode::kInvalidArgument, "table lookup: input shape differs from output", output.size(), input.size());
-  if (input.data == nullptr || output.data == nullptr)
-    return Status::Error(StatusCode::kInvalidArgument, "table lookup: null data pointer");
-  const int64_t n = output.size();
-  for (int64_t i = 0; i < n; ++i) output.data[i] = table[LutIndexOfInt16(input.data[i]) + 128];
-  return Status::Ok();
+  return TableLookupOf(table, input, output);
 }
 
 template Status CheckAddQuant<int8_t>(const AddQuant&, const char*);

@@ -282,20 +282,28 @@ TEST_F(LowerTest, Int16StreamsTrackTheFloatReferenceAtLeastAsWellAsInt8) {
   }
 }
 
+// Runs one synthetic clip through `p` with the scalar kernels and with the best
+// SIMD variant and expects every op output to have the same bytes; returns the
+// scalar run's outputs.
+OpOutputs ExpectSameBitsOnScalarAndBestVariant(const Package& p, const Config& config) {
+  const CalibrationClip clip = SyntheticClip(6, 1, config.frames, config.image_size);
+  EXPECT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
+  const OpOutputs scalar = RunFrames(p, clip, config.image_size);
+  EXPECT_TRUE(kernels::SetKernelVariant(kernels::BestKernelVariant()).ok());
+  const OpOutputs best = RunFrames(p, clip, config.image_size);
+  kernels::ResetKernelVariant();
+  for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
+  return scalar;
+}
+
 // The widened plan gives the same bits with the scalar kernels and the best
 // SIMD variant (the int16 LayerNorm input has an AVX-512 path).
 TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
   const std::set<std::string> all(TemporalModules().begin(), TemporalModules().end());
   const Package p = LowerWith(ObserverKind::kMinMax, true, all, {"hand_mlp.fc3", "theta_raw"});
-  const CalibrationClip clip = SyntheticClip(6, 1, config_->frames, config_->image_size);
-  ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
-  const OpOutputs scalar = RunFrames(p, clip, config_->image_size);
-  ASSERT_TRUE(kernels::SetKernelVariant(kernels::BestKernelVariant()).ok());
-  const OpOutputs best = RunFrames(p, clip, config_->image_size);
-  kernels::ResetKernelVariant();
+  const OpOutputs scalar = ExpectSameBitsOnScalarAndBestVariant(p, *config_);
   ASSERT_TRUE(scalar.bytes.count("app_encoder.layers.0.residual1"));
   EXPECT_EQ(scalar.bytes.at("app_encoder.layers.0.residual1").size(), size_t{2} * config_->d_model * (config_->frames + 1));
-  for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
 }
 
 // Split token rows (GraphOptions): the token row and the other rows of each
@@ -339,13 +347,7 @@ TEST_F(LowerTest, SplitTokenRowsQuantizeTheTokenStreamOnItsOwn) {
     ASSERT_TRUE(errors.count(name)) << name;
     EXPECT_GT(errors.at(name).sqnr_db, 20.0) << name;
   }
-  const CalibrationClip clip = SyntheticClip(6, 1, config_->frames, config_->image_size);
-  ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
-  const OpOutputs scalar = RunFrames(p, clip, config_->image_size);
-  ASSERT_TRUE(kernels::SetKernelVariant(kernels::BestKernelVariant()).ok());
-  const OpOutputs best = RunFrames(p, clip, config_->image_size);
-  kernels::ResetKernelVariant();
-  for (const auto& [name, bytes] : scalar.bytes) EXPECT_TRUE(bytes == best.bytes.at(name)) << name;
+  ExpectSameBitsOnScalarAndBestVariant(p, *config_);
 }
 
 TEST_F(LowerTest, UnknownInt16ModuleOrLinearIsAClearError) {
