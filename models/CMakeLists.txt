@@ -48,6 +48,34 @@ if(SQHOI_DESKTOP)
     INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
     ${trained_split}
     DEPENDS ${trained_calibration}/index.json)
+
+  # Further trained checkpoints, lowered and calibrated like edge_trained and linked into the
+  # tools (sqhoi-parity --model NAME), e.g. the S1/S2 trainings of docs/parity.md.
+  set(SQHOI_EXTRA_TRAINED "" CACHE STRING
+      "NAME=DIR;...: checkpoint directories (model.safetensors, config.json) packaged like edge_trained")
+  foreach(entry ${SQHOI_EXTRA_TRAINED})
+    if(NOT entry MATCHES "^([A-Za-z_][A-Za-z0-9_]*)=(.+)$")
+      message(FATAL_ERROR "SQHOI_EXTRA_TRAINED: '${entry}' is not NAME=DIR with NAME a C++ identifier")
+    endif()
+    set(extra_name ${CMAKE_MATCH_1})
+    set(extra_dir ${CMAKE_MATCH_2})
+    foreach(file model.safetensors config.json)
+      if(NOT EXISTS ${extra_dir}/${file})
+        message(FATAL_ERROR "SQHOI_EXTRA_TRAINED: ${extra_name}: no ${extra_dir}/${file}")
+      endif()
+    endforeach()
+    sqhoi_add_model(TARGET sqhoi_model_${extra_name} NAME ${extra_name}
+      CHECKPOINT ${extra_dir}/model.safetensors
+      CONFIG ${extra_dir}/config.json
+      CALIBRATION ${trained_calibration}/clips
+      OBSERVER ${SQHOI_TRAINED_OBSERVER}
+      INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
+      INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
+      ${trained_split}
+      DEPENDS ${trained_calibration}/index.json)
+    set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
+                 "${extra_name}|sqhoi_model_${extra_name}|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
+  endforeach()
 endif()
 
 # Off by default in Debug (ASan, -O0): the paper calibration would take far too long there.

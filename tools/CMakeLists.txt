@@ -34,6 +34,8 @@ endif()
 if(TARGET sqhoi_model_edge_trained)
   list(APPEND SQHOI_TOOL_MODELS "edge_trained|sqhoi_model_edge_trained|${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors|${PROJECT_SOURCE_DIR}/models/trained/edge/config.json|")
 endif()
+get_property(extra_models GLOBAL PROPERTY SQHOI_EXTRA_TOOL_MODELS)  # models/: SQHOI_EXTRA_TRAINED
+list(APPEND SQHOI_TOOL_MODELS ${extra_models})
 if(TARGET sqhoi_model_paper)
   list(APPEND SQHOI_TOOL_MODELS "paper|sqhoi_model_paper|${CMAKE_BINARY_DIR}/models/paper_checkpoint/model.safetensors|${CMAKE_BINARY_DIR}/models/paper_checkpoint/config.json|")
 endif()

@@ -1,14 +1,19 @@
 // Desktop helpers behind task-level parity and the demo: sqhoi-synth clips
 // through the file, dataset-split and in-memory paths agree (pixels and
 // labels), bad files are rejected by name, and the object Chamfer distance
-// has the value geometry says it must.
+// has the value geometry says it must; the task report's per-noun counts and
+// disagreement list add up.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "codegen/config.hpp"
+#include "codegen/graph_builder.hpp"
 #include "codegen/safetensors.hpp"
+#include "runtime/plan.hpp"
+#include "tools/common/model_registry.hpp"
 #include "tools/common/clips.hpp"
 #include "tools/parity/parity.hpp"
 #include "tools/synth/synth.hpp"
@@ -98,6 +103,68 @@ TEST(Chamfer, RejectsAThetaThatIsNoSuperquadric) {
   auto bad = Sphere(0.05f, 0.4f);
   bad[2] = -1.0f;
   EXPECT_THROW(ChamferMm(bad.data(), bad.data()), std::runtime_error);
+}
+
+// The trained package against its float graph on a few labelled clips.
+ParityReport TrainedParity(const std::vector<Clip>& clips) {
+  const ModelEntry* entry = FindModel("edge_trained");
+  if (entry == nullptr) throw std::runtime_error("edge_trained is not linked");
+  const Plan& plan = entry->plan();
+  std::vector<std::string> names;
+  for (int32_t i = 0; i < plan.tensors.size; ++i) names.push_back(PlanName(plan, plan.tensors[i].name));
+  const codegen::Graph graph = codegen::BuildGraph(codegen::LoadConfig(entry->config),
+                                                   codegen::LoadSafetensors(entry->checkpoint),
+                                                   codegen::GraphOptionsOfTensors(names));
+  return RunParity("edge_trained", graph, plan, clips);
+}
+
+TEST(TaskParity, PerNounCountsAndDisagreementsAddUpToTheTotals) {
+  SynthDatasetSpec spec;
+  spec.config = kConfig;
+  const std::vector<Clip> clips = RenderSynthTestClips(spec, 6);
+  const ParityReport r = TrainedParity(clips);
+  ASSERT_EQ(r.task.clips, 6);
+  ASSERT_EQ(r.task.by_noun.size(), codegen::LoadConfig(kConfig).nouns.size());
+  int32_t clips_seen = 0;
+  std::array<int32_t, 3> float_correct{0, 0, 0}, int8_correct{0, 0, 0};
+  for (size_t n = 0; n < r.task.by_noun.size(); ++n) {
+    const NounTask& g = r.task.by_noun[n];
+    int32_t labelled = 0;
+    for (const Clip& c : clips) labelled += c.labels->noun == static_cast<int32_t>(n) ? 1 : 0;
+    EXPECT_EQ(g.clips, labelled) << "noun " << n;
+    clips_seen += g.clips;
+    for (size_t h = 0; h < 3; ++h) {
+      EXPECT_LE(g.float_correct[h], g.clips);
+      float_correct[h] += g.float_correct[h];
+      int8_correct[h] += g.int8_correct[h];
+    }
+  }
+  EXPECT_EQ(clips_seen, 6);
+  EXPECT_EQ(float_correct, r.task.float_ref.top1_correct);
+  EXPECT_EQ(int8_correct, r.task.int8.top1_correct);
+  for (size_t h = 0; h < 3; ++h) {
+    EXPECT_EQ(static_cast<int32_t>(r.e2e.disagreements[h].size()), r.e2e.clips - r.e2e.top1_agree[h]) << "head " << h;
+    for (const Disagreement& d : r.e2e.disagreements[h]) {
+      EXPECT_NE(d.float_top1, d.int8_top1) << d.clip;
+      EXPECT_GE(d.float_margin, 0.0) << d.clip;
+      // The int8 argmax can only win if some logit moved by at least half the float margin.
+      EXPECT_GE(d.logit_error_max, 0.5 * d.float_margin) << d.clip;
+    }
+  }
+}
+
+TEST(TaskParity, ANounLabelOutsideTheModelIsRejectedNamingTheClip) {
+  SynthDatasetSpec spec;
+  spec.config = kConfig;
+  std::vector<Clip> clips = RenderSynthTestClips(spec, 1);
+  clips[0].labels->noun = 99;
+  try {
+    TrainedParity(clips);
+    FAIL() << "a noun label outside the model was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(clips[0].name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("99"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

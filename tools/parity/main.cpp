@@ -42,6 +42,11 @@ void CheckMax(const char* what, double value, double bound, std::vector<std::str
     failures->push_back(std::string(what) + " " + std::to_string(value) + " > " + std::to_string(bound));
 }
 
+// The config's name of noun n (the package and the config list the same nouns).
+std::string NounName(const sqhoi::codegen::Config& cfg, size_t n) {
+  return n < cfg.nouns.size() ? cfg.nouns[n] : "noun " + std::to_string(n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,6 +158,12 @@ int main(int argc, char** argv) {
     for (int h = 0; h < 3; ++h)
       std::printf("%-6s logits: cosine min %.5f mean %.5f, top-1 agreement %d/%d\n", heads[h], e.logit_cosine_min[h],
                   e.logit_cosine_mean[h], e.top1_agree[h], e.clips);
+    // Each disagreement with the float decision's margin: a flip on a near tie is rounding, a
+    // flip with a wide margin is a quantization defect.
+    for (int h = 0; h < 3; ++h)
+      for (const sqhoi::tools::Disagreement& d : e.disagreements[static_cast<size_t>(h)])
+        std::printf("  %-6s disagrees on %s: float %d, int8 %d, float margin %.4f, logit |error| max %.4f\n", heads[h],
+                    d.clip.c_str(), d.float_top1, d.int8_top1, d.float_margin, d.logit_error_max);
     double theta_max = 0;
     std::printf("theta |error| max:");
     for (int i = 0; i < 11; ++i) {
@@ -177,6 +188,15 @@ int main(int argc, char** argv) {
                   task.int8.chamfer_mm, task.int8.chamfer_mm - task.float_ref.chamfer_mm);
       std::printf("  Chamfer float vs int8 (mm) %.3f; all three heads agree on %d/%d clips (%.2f%%)\n",
                   task.chamfer_float_int8_mm, task.all_heads_agree, task.clips, pct(task.all_heads_agree));
+      std::printf("\nper noun (label)            clips   action float/int8   verb float/int8   noun float/int8 (%%)\n");
+      for (size_t n = 0; n < task.by_noun.size(); ++n) {
+        const sqhoi::tools::NounTask& g = task.by_noun[n];
+        if (g.clips == 0) continue;
+        const auto share = [&](int32_t k) { return 100.0 * k / g.clips; };
+        std::printf("  %-24s %6d   %7.2f %7.2f   %7.2f %7.2f   %7.2f %7.2f\n", NounName(cfg, n).c_str(), g.clips,
+                    share(g.float_correct[0]), share(g.int8_correct[0]), share(g.float_correct[1]),
+                    share(g.int8_correct[1]), share(g.float_correct[2]), share(g.int8_correct[2]));
+      }
     }
 
     std::vector<std::string> failures;
@@ -221,6 +241,11 @@ int main(int argc, char** argv) {
         ee["theta_abs_error_max"][sqhoi::tools::kThetaNames[static_cast<size_t>(i)]] = e.theta_abs_error_max[static_cast<size_t>(i)];
         ee["theta_abs_error_mean"][sqhoi::tools::kThetaNames[static_cast<size_t>(i)]] = e.theta_abs_error_mean[static_cast<size_t>(i)];
       }
+      auto& dj = ee["disagreements"] = nlohmann::ordered_json::array();
+      for (int h = 0; h < 3; ++h)
+        for (const sqhoi::tools::Disagreement& d : e.disagreements[static_cast<size_t>(h)])
+          dj.push_back({{"head", heads[h]}, {"clip", d.clip}, {"float_top1", d.float_top1}, {"int8_top1", d.int8_top1},
+                        {"float_margin", d.float_margin}, {"logit_error_max", d.logit_error_max}});
       ee["joint_error_mm_mean"] = e.joint_error_mm_mean;
       ee["joint_error_mm_max"] = e.joint_error_mm_max;
       ee["joints_compared"] = e.joints_compared;
@@ -237,6 +262,17 @@ int main(int argc, char** argv) {
         }
         tj["chamfer_float_int8_mm"] = task.chamfer_float_int8_mm;
         tj["all_heads_agreement"] = pct(task.all_heads_agree) / 100.0;
+        auto& nj = tj["by_noun"] = nlohmann::ordered_json::array();
+        for (size_t n = 0; n < task.by_noun.size(); ++n) {
+          const sqhoi::tools::NounTask& g = task.by_noun[n];
+          if (g.clips == 0) continue;
+          nlohmann::ordered_json row = {{"noun", NounName(cfg, n)}, {"clips", g.clips}};
+          for (const auto& [side_name, correct] :
+               {std::pair<const char*, const std::array<int32_t, 3>*>{"float", &g.float_correct}, {"int8", &g.int8_correct}})
+            for (int h = 0; h < 3; ++h)
+              row[side_name][std::string(heads[h]) + "_top1"] = static_cast<double>((*correct)[static_cast<size_t>(h)]) / g.clips;
+          nj.push_back(row);
+        }
       }
       j["failures"] = failures;
       j["pass"] = failures.empty();

@@ -178,6 +178,7 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
   double label_joint_sum[2] = {0, 0};  // float, int8
   int64_t label_joints = 0;
 
+  task.by_noun.resize(static_cast<size_t>(c.nouns));
   for (const Clip& clip : clips) {
     if (clip.height != c.image_height || clip.width != c.image_width || clip.frames != c.frames)
       throw std::runtime_error("parity: clip " + clip.name + " does not match the model's T and image size");
@@ -219,7 +220,22 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       const double cos = Cosine(fl.data(), q_logits[h], static_cast<int>(fl.size()));
       e.logit_cosine_min[h] = std::min(e.logit_cosine_min[h], cos);
       e.logit_cosine_mean[h] += cos;
-      e.top1_agree[h] += ArgMaxOf(fl) == q_top[h] ? 1 : 0;
+      const int32_t f_top = ArgMaxOf(fl);
+      if (f_top == q_top[h]) {
+        ++e.top1_agree[h];
+        continue;
+      }
+      Disagreement d;
+      d.clip = clip.name;
+      d.float_top1 = f_top;
+      d.int8_top1 = q_top[h];
+      float runner_up = -std::numeric_limits<float>::infinity();
+      for (size_t i = 0; i < fl.size(); ++i) {
+        if (static_cast<int32_t>(i) != f_top) runner_up = std::max(runner_up, fl[i]);
+        d.logit_error_max = std::max(d.logit_error_max, std::fabs(double{fl[i]} - q_logits[h][i]));
+      }
+      d.float_margin = double{fl[static_cast<size_t>(f_top)]} - runner_up;
+      e.disagreements[static_cast<size_t>(h)].push_back(d);
     }
     const std::vector<float>& theta = Need(temporal, "theta");
     for (int i = 0; i < kThetaSize; ++i) {
@@ -238,6 +254,15 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
         agree = agree && f_top == q_top[h];
       }
       task.all_heads_agree += agree ? 1 : 0;
+      if (labels->noun < 0 || labels->noun >= c.nouns)
+        throw std::runtime_error("parity: clip " + clip.name + " has noun label " + std::to_string(labels->noun) +
+                                 ", the model has " + std::to_string(c.nouns) + " nouns");
+      NounTask& group = task.by_noun[static_cast<size_t>(labels->noun)];
+      ++group.clips;
+      for (int h = 0; h < 3; ++h) {
+        group.float_correct[static_cast<size_t>(h)] += ArgMaxOf(Need(temporal, heads[h])) == truth[h] ? 1 : 0;
+        group.int8_correct[static_cast<size_t>(h)] += q_top[h] == truth[h] ? 1 : 0;
+      }
       double l1_f = 0, l1_q = 0;
       for (int i = 0; i < kThetaSize; ++i) {
         l1_f += std::fabs(double{theta[static_cast<size_t>(i)]} - labels->theta[static_cast<size_t>(i)]);

@@ -27,6 +27,14 @@ struct TensorStats {
 inline constexpr std::array<const char*, 11> kThetaNames = {"e1", "e2", "ax", "ay", "az", "euler_z",
                                                             "euler_y", "euler_x", "tx", "ty", "tz"};
 
+// One clip whose float and int8 argmax differ: how close the float decision was.
+struct Disagreement {
+  std::string clip;
+  int32_t float_top1 = 0, int8_top1 = 0;
+  double float_margin = 0;     // float logit of its top-1 minus its runner-up
+  double logit_error_max = 0;  // max |float - int8| over the head's logits
+};
+
 struct EndToEnd {
   int32_t clips = 0;
   // Per head (action, verb, noun): logit cosine min and mean over clips, top-1 agreement.
@@ -35,6 +43,7 @@ struct EndToEnd {
   std::array<double, 11> theta_abs_error_max{}, theta_abs_error_mean{};
   double joint_error_mm_mean = 0, joint_error_mm_max = 0;
   int64_t joints_compared = 0;  // keypoints over present frames
+  std::array<std::vector<Disagreement>, 3> disagreements;  // per head, in clip order
 };
 
 // Against the ground truth of labelled clips (sqhoi-synth): float and int8 side by side.
@@ -44,9 +53,15 @@ struct TaskSide {
   double theta_l1 = 0;          // mean |theta - label| over the 11 parameters and clips
   double chamfer_mm = 0;        // mean symmetric Chamfer distance of the object surface to the label's
 };
+// Top-1 counts of the clips of one labelled noun (the paper's per-object tables).
+struct NounTask {
+  int32_t clips = 0;
+  std::array<int32_t, 3> float_correct{0, 0, 0}, int8_correct{0, 0, 0};  // action, verb, noun
+};
 struct TaskMetrics {
   int32_t clips = 0;            // labelled clips
   TaskSide float_ref, int8;
+  std::vector<NounTask> by_noun;  // indexed by the label's noun
   double chamfer_float_int8_mm = 0;  // between the float and the int8 object surfaces
   int32_t all_heads_agree = 0;  // clips whose action, verb and noun argmax all agree
 };
