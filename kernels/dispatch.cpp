@@ -210,14 +210,19 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
   return Status::Ok();
 }
 
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
+namespace {
+
+// Both output types: a 1x1 convolution over a [1][1][M][K] input on the active
+// SIMD variant, or the reference.
+template <typename TOut>
+Status FullyConnectedOn(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                        const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                        const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
   const ConvFn fn = ConvFor(ActiveKernelVariant());
   if (fn == nullptr || input.shape.rank != 2 || input.shape[1] > simd::kMaxDepth)
     return ref::FullyConnected(params, quant, input, weights, bias, output);
   SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights, bias, output));
-  simd::ConvJob job;  // a 1x1 convolution over a [1][1][M][K] input
+  simd::ConvJob job;
   job.input = input.data;
   job.in_w = input.shape[0], job.in_c = input.shape[1];
   job.filter = weights.data;
@@ -227,9 +232,26 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
   job.input_zero_point = quant.input_zero_point, job.output_zero_point = quant.output_zero_point;
   job.requant = &quant.output_requant[0].multiplier;
   job.min = params.activation.min, job.max = params.activation.max;
-  job.output = output.data;
+  if constexpr (sizeof(TOut) == 1)
+    job.output = output.data;
+  else
+    job.output16 = output.data;
   fn(job, 0, input.shape[0]);
   return Status::Ok();
+}
+
+}  // namespace
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
+  return FullyConnectedOn(params, quant, input, weights, bias, output);
+}
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output) {
+  return FullyConnectedOn(params, quant, input, weights, bias, output);
 }
 
 // ---- Packed filters ---------------------------------------------------------

@@ -70,6 +70,11 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int8_t> output);
+// int16 output (heads whose values need more than 8 bits): the same SIMD
+// variants, bit-identical to the int16 overload of ref::FullyConnected.
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output);
 
 // ---- Packed convolution filters --------------------------------------------
 // A Conv2d filter laid out ahead of time for one variant's microkernel, with

@@ -109,10 +109,10 @@ Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
   const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
-  if (Wide(p, l.output))  // an int16 head (hand parameters): scalar, one small layer per clip
-    return ref::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
-                               {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                               {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+  if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
+    return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                   {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                   {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
   if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
     return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                                          context.packed_linears[index],

@@ -59,7 +59,7 @@ struct NeonDot {
   }
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
-                       const int8_t* residual, int8_t* out) {
+                       const int8_t* residual, int8_t* out, int16_t* out16) {
     const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 4) {
       const int32_t n = cb - c < 4 ? cb - c : 4;
@@ -80,7 +80,10 @@ struct NeonDot {
       }
       int32_t lanes[4];
       vst1q_s32(lanes, x);
-      for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
+      if (out16 != nullptr)
+        for (int32_t i = 0; i < n; ++i) out16[c + i] = static_cast<int16_t>(lanes[i]);
+      else
+        for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
     }
   }
 };

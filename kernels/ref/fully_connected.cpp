@@ -67,6 +67,12 @@ Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyCon
   return ValidateFullyConnectedT<int8_t>(params, quant, input, weights, bias, output);
 }
 
+Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                              TensorView<const int32_t> bias, TensorView<int16_t> output) {
+  return ValidateFullyConnectedT<int16_t>(params, quant, input, weights, bias, output);
+}
+
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int8_t> output) {

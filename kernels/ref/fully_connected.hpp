@@ -44,6 +44,9 @@ constexpr int64_t FullyConnectedScratchBytes(int32_t /*m*/, int32_t /*n*/, int32
 Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                               TensorView<const int8_t> input, TensorView<const int8_t> weights,
                               TensorView<const int32_t> bias, TensorView<int8_t> output);
+Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
+                              TensorView<const int32_t> bias, TensorView<int16_t> output);
 
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,

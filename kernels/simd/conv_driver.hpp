@@ -12,7 +12,8 @@
 //   2. S[p][c] = sum_k row_p[k] * w_c[k] with Isa::Tile4x4;
 //   3. acc = S + bias[c] - Isa::CorrectionFactor(zp_in) * sum_k w_c[k]
 //      (exact: the encoded row differs from x - zp_in by that constant);
-//   4. Isa::Epilogue requantizes, clamps, optionally adds the residual.
+//   4. Isa::Epilogue requantizes, clamps, optionally adds the residual, and
+//      stores int8 (out) or int16 (out16, the job's output16).
 #pragma once
 
 #include <cstdint>
@@ -129,7 +130,8 @@ void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
       for (int r = 0; r < nr; ++r) {
         const int64_t offset = (p0 + r) * j.out_c + c0;
         Isa::Epilogue(j, blk, acc[r], cb, j.residual.input != nullptr ? j.residual.input + offset : nullptr,
-                      j.output + offset);
+                      j.output != nullptr ? j.output + offset : nullptr,
+                      j.output16 != nullptr ? j.output16 + offset : nullptr);
       }
     }
   }

@@ -39,6 +39,9 @@ struct ConvJob {
   int32_t min = -128, max = 127;       // clamp of the conv result
   ResidualAdd residual;
   int8_t* output = nullptr;  // NHWC [batches][out_h][out_w][out_c]
+  // Instead of output: int16 results (a FullyConnected head with an int16
+  // output, no residual), the same arithmetic with the int16 clamp in min/max.
+  int16_t* output16 = nullptr;
 };
 
 // A convolution whose filter PackConv2dFilter (kernels/dispatch.hpp) laid out

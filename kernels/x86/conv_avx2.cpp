@@ -87,7 +87,7 @@ struct Avx2 {
   }
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
-                       const int8_t* residual, int8_t* out) {
+                       const int8_t* residual, int8_t* out, int16_t* out16) {
     const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 8) {
       const int32_t n = cb - c < 8 ? cb - c : 8;
@@ -109,7 +109,10 @@ struct Avx2 {
       }
       alignas(32) int32_t lanes[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), x);
-      for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
+      if (out16 != nullptr)
+        for (int32_t i = 0; i < n; ++i) out16[c + i] = static_cast<int16_t>(lanes[i]);
+      else
+        for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
     }
   }
 };

@@ -46,7 +46,7 @@ struct Avx512Vnni {
   }
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
-                       const int8_t* residual, int8_t* out) {
+                       const int8_t* residual, int8_t* out, int16_t* out16) {
     for (int32_t c = 0; c < cb; c += 16) {
       const __mmask16 m = cb - c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << (cb - c)) - 1);
       __m512i x = _mm512_add_epi32(_mm512_load_si512(acc + c), _mm512_load_si512(blk.bias_corr + c));
@@ -55,7 +55,10 @@ struct Avx512Vnni {
       x = ClampAddZeroPoint16(x, j.output_zero_point, j.min, j.max);
       if (residual != nullptr)
         x = ResidualAdd16(x, _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, residual + c)), j.residual);
-      _mm_mask_storeu_epi8(out + c, m, _mm512_cvtepi32_epi8(x));
+      if (out16 != nullptr)  // min/max are within int16: the narrowing keeps every value
+        _mm256_mask_storeu_epi16(out16 + c, m, _mm512_cvtepi32_epi16(x));
+      else
+        _mm_mask_storeu_epi8(out + c, m, _mm512_cvtepi32_epi8(x));
     }
   }
 };

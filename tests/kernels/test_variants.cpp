@@ -448,24 +448,25 @@ FcCase RandomFc(std::mt19937_64& rng, int32_t m, int32_t k, int32_t n) {
   return c;
 }
 
-// The int8-output reference (ref::FullyConnected also has an int16 overload).
+// ref and kernels FullyConnected each have an int8- and an int16-output overload.
 constexpr auto kRefFc = [](const auto&... args) { return ref::FullyConnected(args...); };
+constexpr auto kBestFc = [](const auto&... args) { return kernels::FullyConnected(args...); };
 
-template <typename Fn>
-Status CallFc(const FcCase& c, std::vector<int8_t>& out, Fn fc) {
+template <typename TOut, typename Fn>
+Status CallFc(const FcCase& c, std::vector<TOut>& out, Fn fc) {
   out.assign(static_cast<size_t>(c.m) * c.n, 0);
   return fc(ref::FullyConnectedParams{c.act}, ref::FullyConnectedQuant{c.zp_in, c.zp_out, c.requant.data()},
             TensorView<const int8_t>{c.input.data(), MakeShape(c.m, c.k)},
             TensorView<const int8_t>{c.weights.data(), MakeShape(c.n, c.k)},
             TensorView<const int32_t>{c.use_bias ? c.bias.data() : nullptr, MakeShape(c.n)},
-            TensorView<int8_t>{out.data(), MakeShape(c.m, c.n)});
+            TensorView<TOut>{out.data(), MakeShape(c.m, c.n)});
 }
 
 // kernels::FullyConnected and FullyConnectedPacked (weights packed as a
 // [N][1][1][K] filter for the active variant) both equal ref.
 void ExpectFcMatchesReference(const FcCase& c) {
   std::vector<int8_t> want, got;
-  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kernels::FullyConnected);
+  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kBestFc);
   ASSERT_TRUE(sw.ok()) << sw.message;
   ASSERT_TRUE(sg.ok()) << sg.message;
   for (size_t i = 0; i < want.size(); ++i)
@@ -505,12 +506,43 @@ TEST_P(Variant, FullyConnectedMatchesReferenceOnModelShapes) {
   for (const auto& s : shapes) ExpectFcMatchesReference(RandomFc(rng, s[0], s[1], s[2]));
 }
 
+// int16 output (the hand head and theta_raw): output scales 256x finer than
+// int8's, so results spread over int16 and saturate at both ends; zero point 0
+// (int16 tensors are symmetric) and nonzero, full and narrow clamps.
+TEST_P(Variant, FullyConnectedInt16OutputMatchesReference) {
+  std::mt19937_64 rng(78);
+  const int32_t model_shapes[][3] = {{4, 128, 488}, {1, 512, 11}, {4, 512, 1952}, {1, 4096, 11}, {2, 5000, 7}};
+  for (int i = 0; i < 205; ++i) {
+    FcCase c = i < 200 ? RandomFc(rng, Uniform(rng, 1, 9), Uniform(rng, 1, 300), Uniform(rng, 1, 70))
+                       : RandomFc(rng, model_shapes[i - 200][0], model_shapes[i - 200][1], model_shapes[i - 200][2]);
+    for (Requantizer& r : c.requant) r.shift = std::min(r.shift + 8, 30);  // 256x finer output scale
+    c.zp_out = i % 3 == 0 ? Uniform(rng, -32768, 32767) : 0;
+    c.act = i % 5 == 0 ? ref::ActivationRange{std::max(c.zp_out, -32768), 32767}   // ReLU
+            : i % 7 == 0 ? ref::ActivationRange{-300, 300}
+                         : ref::FullRange<int16_t>();
+    std::vector<int16_t> want, got;
+    const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kBestFc);
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    ASSERT_TRUE(sg.ok()) << sg.message;
+    for (size_t e = 0; e < want.size(); ++e)
+      ASSERT_EQ(int{got[e]}, int{want[e]}) << "case " << i << " element " << e << " of M=" << c.m << " K=" << c.k
+                                           << " N=" << c.n << " zp " << c.zp_in << "," << c.zp_out;
+  }
+  // A clamp outside int16 is the reference's error, not a wrapped store.
+  FcCase bad = RandomFc(rng, 2, 16, 3);
+  bad.act = {-40000, 40000};
+  std::vector<int16_t> want, got;
+  const Status sw = CallFc(bad, want, kRefFc), sg = CallFc(bad, got, kBestFc);
+  EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
 TEST_P(Variant, FullyConnectedReturnsTheReferenceErrors) {
   std::mt19937_64 rng(77);
   FcCase c = RandomFc(rng, 2, 16, 3);
   c.requant[1].shift = 31;
   std::vector<int8_t> want, got;
-  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kernels::FullyConnected);
+  const Status sw = CallFc(c, want, kRefFc), sg = CallFc(c, got, kBestFc);
   EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(sg.message, sw.message);
 }
