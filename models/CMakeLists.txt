@@ -30,12 +30,13 @@ set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams 
 # theta_raw likewise mixes exponents, sizes, angles and translations.
 set(SQHOI_TRAINED_INT16_LINEARS "hand_mlp.fc3,theta_raw" CACHE STRING
     "sqhoi-codegen --int16-linears of the trained edge package")
+set(SQHOI_TRAINED_CALIBRATION_PER_ACTION 1 CACHE STRING "Calibration clips per action of the trained edge package")
 if(SQHOI_DESKTOP)
-  set(trained_calibration ${CMAKE_CURRENT_BINARY_DIR}/edge_trained_calibration)
+  set(trained_calibration ${CMAKE_CURRENT_BINARY_DIR}/edge_trained_calibration_${SQHOI_TRAINED_CALIBRATION_PER_ACTION})
   add_custom_command(
     OUTPUT ${trained_calibration}/index.json
     COMMAND sqhoi-synth dataset --config ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
-            --out ${trained_calibration} --seed 7 --train-per-action 1 --test-per-action 0
+            --out ${trained_calibration} --seed 7 --train-per-action ${SQHOI_TRAINED_CALIBRATION_PER_ACTION} --test-per-action 0
     DEPENDS sqhoi-synth ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
     COMMENT "sqhoi-synth: calibration clips of the trained edge package"
     VERBATIM)

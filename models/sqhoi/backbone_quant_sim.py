@@ -7,7 +7,7 @@ run in float on the simulated features, so the printed top-1 agreement with the 
 the backbone's share of the int8 disagreements (docs/parity.md, "What limits the agreement").
 
   /usr/bin/python3 models/sqhoi/backbone_quant_sim.py --checkpoint models/trained/edge \
-      --dataset build/release/synth_edge --calibration build/release/models/edge_trained_calibration/clips
+      --dataset build/release/synth_edge --calibration build/release/models/edge_trained_calibration_1/clips
 """
 import argparse
 import json
