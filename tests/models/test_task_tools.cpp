@@ -2,7 +2,7 @@
 // through the file, dataset-split and in-memory paths agree (pixels and
 // labels), bad files are rejected by name, and the object Chamfer distance
 // has the value geometry says it must; the task report's per-noun counts and
-// disagreement list add up.
+// disagreement list add up; saturation is counted per tensor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -151,6 +151,19 @@ TEST(TaskParity, PerNounCountsAndDisagreementsAddUpToTheTotals) {
       EXPECT_GE(d.logit_error_max, 0.5 * d.float_margin) << d.clip;
     }
   }
+}
+
+TEST(TensorStats, CountsFloatValuesOutsideTheRepresentableRangeAsClipped) {
+  TensorStats s;
+  const float f[] = {-2.0f, -1.0f, 0.5f, 2.0f, 3.0f};
+  const float q[] = {-1.0f, -1.0f, 0.5f, 2.0f, 2.0f};
+  s.Add(f, q, 5, -1.0f, 2.0f);  // the bounds themselves are representable
+  EXPECT_EQ(s.clipped, 2);
+  EXPECT_EQ(s.values, 5);
+  EXPECT_DOUBLE_EQ(s.clipped_fraction(), 0.4);
+  s.Add(f, q, 5);  // no range given: nothing counts as clipped
+  EXPECT_EQ(s.clipped, 2);
+  EXPECT_DOUBLE_EQ(s.clipped_fraction(), 0.2);
 }
 
 TEST(TaskParity, ANounLabelOutsideTheModelIsRejectedNamingTheClip) {

@@ -29,7 +29,7 @@ struct Thresholds {
 nlohmann::ordered_json TensorJson(const std::string& name, const char* plan, const TensorStats& s) {
   return {{"name", name},           {"plan", plan},         {"calls", s.calls},
           {"values", s.values},     {"sqnr_db", s.sqnr_db()}, {"cosine", s.cosine()},
-          {"max_abs_error", s.max_abs_error}};
+          {"max_abs_error", s.max_abs_error}, {"clipped_fraction", s.clipped_fraction()}};
 }
 
 // Appends a failure message when `value` is on the wrong side of `bound` (NaN bound: no check).
@@ -147,13 +147,25 @@ int main(int argc, char** argv) {
     for (const auto& [n, s] : r.frame_tensors) rows.emplace_back(s.sqnr_db(), n, "frame", &s);
     for (const auto& [n, s] : r.clip_tensors) rows.emplace_back(s.sqnr_db(), n, "clip", &s);
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
-    std::printf("%-44s %-5s %9s %9s %12s\n", "tensor", "plan", "SQNR dB", "cosine", "max |err|");
+    std::printf("%-44s %-5s %9s %9s %12s %10s\n", "tensor", "plan", "SQNR dB", "cosine", "max |err|", "clipped %");
     for (size_t i = 0; i < rows.size() && static_cast<int>(i) < show; ++i) {
       const TensorStats& s = *std::get<3>(rows[i]);
-      std::printf("%-44s %-5s %9.2f %9.5f %12.5g\n", std::get<1>(rows[i]).c_str(), std::get<2>(rows[i]), s.sqnr_db(),
-                  s.cosine(), s.max_abs_error);
+      std::printf("%-44s %-5s %9.2f %9.5f %12.5g %10.4f\n", std::get<1>(rows[i]).c_str(), std::get<2>(rows[i]),
+                  s.sqnr_db(), s.cosine(), s.max_abs_error, 100.0 * s.clipped_fraction());
     }
     std::printf("(%zu tensors compared, %zu int8 outputs without a float tap)\n", rows.size(), r.unmatched.size());
+    // Saturation: float values beyond what the calibrated int8/int16 range can hold.
+    const auto most_clipped = std::max_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+      return std::get<3>(a)->clipped_fraction() < std::get<3>(b)->clipped_fraction();
+    });
+    const int clipping = static_cast<int>(std::count_if(rows.begin(), rows.end(), [](const auto& row) {
+      return std::get<3>(row)->clipped > 0;
+    }));
+    if (clipping > 0)
+      std::printf("saturation: %d tensors clip some float values; most: %s %.4f%%\n", clipping,
+                  std::get<1>(*most_clipped).c_str(), 100.0 * std::get<3>(*most_clipped)->clipped_fraction());
+    else
+      std::printf("saturation: no float value beyond any tensor's range\n");
     const char* heads[3] = {"action", "verb", "noun"};
     for (int h = 0; h < 3; ++h)
       std::printf("%-6s logits: cosine min %.5f mean %.5f, top-1 agreement %d/%d\n", heads[h], e.logit_cosine_min[h],

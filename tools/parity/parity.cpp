@@ -18,8 +18,9 @@
 
 namespace sqhoi::tools {
 
-void TensorStats::Add(const float* f, const float* q, size_t n) {
+void TensorStats::Add(const float* f, const float* q, size_t n, float lo, float hi) {
   for (size_t i = 0; i < n; ++i) {
+    clipped += f[i] < lo || f[i] > hi ? 1 : 0;
     const double e = double{f[i]} - q[i];
     signal += double{f[i]} * f[i];
     noise += e * e;
@@ -48,28 +49,41 @@ namespace {
 
 using TensorValues = std::map<std::string, std::vector<float>>;
 
-// Observer context: dequantized output of every int8 op, by tensor name.
+// Observer context: dequantized output of every int8 op, by tensor name, and
+// the real range each can represent, widened by half a step (a float value
+// beyond it saturates; one inside rounds).
 struct Taps {
   TensorValues values;
+  std::map<std::string, std::pair<float, float>> ranges;
 };
 
 void Observe(void* context, const Plan& plan, const Op& op, bool /*clip_plan*/, const uint8_t* arena) {
+  Taps& taps = *static_cast<Taps*>(context);
   const int16_t out = OpOutput(plan, op);
   const TensorDesc& t = plan.tensors[out];
-  std::vector<float>& v = static_cast<Taps*>(context)->values[PlanName(plan, t.name)];
+  const std::string name = PlanName(plan, t.name);
+  std::vector<float>& v = taps.values[name];
   v.resize(static_cast<size_t>(t.shape.elements()));
-  if (!DequantizeTensor(plan, arena, out, v.data())) static_cast<Taps*>(context)->values.erase(PlanName(plan, t.name));
+  if (!DequantizeTensor(plan, arena, out, v.data())) {
+    taps.values.erase(name);
+    return;
+  }
+  const bool wide = t.dtype == DType::kInt16;
+  const float qmin = wide ? -32768.0f : -128.0f, qmax = wide ? 32767.0f : 127.0f;
+  const float zp = static_cast<float>(t.q.zero_point), s = t.q.scale;
+  taps.ranges[name] = {s * (qmin - zp - 0.5f), s * (qmax - zp + 0.5f)};
 }
 
-void Compare(const TensorValues& floats, const TensorValues& int8s, std::map<std::string, TensorStats>* stats,
+void Compare(const TensorValues& floats, const Taps& taps, std::map<std::string, TensorStats>* stats,
              std::set<std::string>* unmatched) {
-  for (const auto& [name, q] : int8s) {
+  for (const auto& [name, q] : taps.values) {
     const auto it = floats.find(name);
     if (it == floats.end() || it->second.size() != q.size()) {
       unmatched->insert(name);
       continue;
     }
-    (*stats)[name].Add(it->second.data(), q.data(), q.size());
+    const auto [lo, hi] = taps.ranges.at(name);
+    (*stats)[name].Add(it->second.data(), q.data(), q.size(), lo, hi);
   }
 }
 
@@ -196,7 +210,7 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       Check(rt.run_frame({clip.frame(f), c.image_width, c.image_height, int64_t{c.image_width} * 3, PixelFormat::kRGB8},
                          qfeatures.data() + static_cast<ptrdiff_t>(f) * c.d_model),
             "parity: run_frame " + clip.name);
-      Compare(floats, taps.values, &report.frame_tensors, &unmatched);
+      Compare(floats, taps, &report.frame_tensors, &unmatched);
     }
 
     if (float_features)
@@ -210,7 +224,7 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
     r.joints = joints.data();
     r.joints_capacity = static_cast<int64_t>(joints.size());
     Check(rt.infer_clip(qfeatures.data(), clip.valid, &r), "parity: infer " + clip.name);
-    Compare(temporal, taps.values, &report.clip_tensors, &unmatched);
+    Compare(temporal, taps, &report.clip_tensors, &unmatched);
 
     const float* q_logits[3] = {r.action_logits, r.verb_logits, r.noun_logits};
     const int32_t q_top[3] = {r.action, r.verb, r.noun};

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,9 +20,12 @@ namespace sqhoi::tools {
 struct TensorStats {
   double signal = 0, noise = 0, dot = 0, ff = 0, qq = 0, max_abs_error = 0;
   int64_t values = 0, calls = 0;
-  void Add(const float* f, const float* q, size_t n);
+  int64_t clipped = 0;  // float values outside [lo, hi] (the int8 tensor saturates there)
+  void Add(const float* f, const float* q, size_t n, float lo = -std::numeric_limits<float>::infinity(),
+           float hi = std::numeric_limits<float>::infinity());
   double sqnr_db() const;  // 10 log10(sum f^2 / sum (f - q)^2); 200 when exact
   double cosine() const;   // <f, q> / (|f| |q|); 1 when both are zero
+  double clipped_fraction() const { return values ? static_cast<double>(clipped) / values : 0.0; }
 };
 
 inline constexpr std::array<const char*, 11> kThetaNames = {"e1", "e2", "ax", "ay", "az", "euler_z",
