@@ -40,15 +40,20 @@ if(SQHOI_DESKTOP)
     DEPENDS sqhoi-synth ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
     COMMENT "sqhoi-synth: calibration clips of the trained edge package"
     VERBATIM)
-  sqhoi_add_model(TARGET sqhoi_model_edge_trained NAME edge_trained
-    CHECKPOINT ${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors
-    CONFIG ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
-    CALIBRATION ${trained_calibration}/clips
-    OBSERVER ${SQHOI_TRAINED_OBSERVER}
-    INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
-    INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
-    ${trained_split}
-    DEPENDS ${trained_calibration}/index.json)
+  # A trained checkpoint directory (model.safetensors, config.json) packaged as
+  # sqhoi_model_<name> with the trained package's calibration and lowering.
+  function(sqhoi_add_trained_model name dir)
+    sqhoi_add_model(TARGET sqhoi_model_${name} NAME ${name}
+      CHECKPOINT ${dir}/model.safetensors
+      CONFIG ${dir}/config.json
+      CALIBRATION ${trained_calibration}/clips
+      OBSERVER ${SQHOI_TRAINED_OBSERVER}
+      INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
+      INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
+      ${trained_split}
+      DEPENDS ${trained_calibration}/index.json)
+  endfunction()
+  sqhoi_add_trained_model(edge_trained ${PROJECT_SOURCE_DIR}/models/trained/edge)
 
   # Further trained checkpoints, lowered and calibrated like edge_trained and linked into the
   # tools (sqhoi-parity --model NAME), e.g. the S1/S2 trainings of docs/parity.md.
@@ -65,15 +70,7 @@ if(SQHOI_DESKTOP)
         message(FATAL_ERROR "SQHOI_EXTRA_TRAINED: ${extra_name}: no ${extra_dir}/${file}")
       endif()
     endforeach()
-    sqhoi_add_model(TARGET sqhoi_model_${extra_name} NAME ${extra_name}
-      CHECKPOINT ${extra_dir}/model.safetensors
-      CONFIG ${extra_dir}/config.json
-      CALIBRATION ${trained_calibration}/clips
-      OBSERVER ${SQHOI_TRAINED_OBSERVER}
-      INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
-      INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
-      ${trained_split}
-      DEPENDS ${trained_calibration}/index.json)
+    sqhoi_add_trained_model(${extra_name} ${extra_dir})
     set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                  "${extra_name}|sqhoi_model_${extra_name}|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
   endforeach()

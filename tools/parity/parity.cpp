@@ -260,23 +260,22 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
     const ClipLabels* labels = clip.labels ? &*clip.labels : nullptr;
     if (labels != nullptr) {
       const std::array<int32_t, 3> truth = {labels->action, labels->verb, labels->noun};
-      bool agree = true;
-      for (int h = 0; h < 3; ++h) {
-        const int32_t f_top = ArgMaxOf(Need(temporal, heads[h]));
-        task.float_ref.top1_correct[h] += f_top == truth[h] ? 1 : 0;
-        task.int8.top1_correct[h] += q_top[h] == truth[h] ? 1 : 0;
-        agree = agree && f_top == q_top[h];
-      }
-      task.all_heads_agree += agree ? 1 : 0;
       if (labels->noun < 0 || labels->noun >= c.nouns)
         throw std::runtime_error("parity: clip " + clip.name + " has noun label " + std::to_string(labels->noun) +
                                  ", the model has " + std::to_string(c.nouns) + " nouns");
       NounTask& group = task.by_noun[static_cast<size_t>(labels->noun)];
       ++group.clips;
+      bool agree = true;
       for (int h = 0; h < 3; ++h) {
-        group.float_correct[static_cast<size_t>(h)] += ArgMaxOf(Need(temporal, heads[h])) == truth[h] ? 1 : 0;
-        group.int8_correct[static_cast<size_t>(h)] += q_top[h] == truth[h] ? 1 : 0;
+        const int32_t f_top = ArgMaxOf(Need(temporal, heads[h]));
+        const int f_correct = f_top == truth[h] ? 1 : 0, q_correct = q_top[h] == truth[h] ? 1 : 0;
+        task.float_ref.top1_correct[h] += f_correct;
+        task.int8.top1_correct[h] += q_correct;
+        group.float_correct[static_cast<size_t>(h)] += f_correct;
+        group.int8_correct[static_cast<size_t>(h)] += q_correct;
+        agree = agree && f_top == q_top[h];
       }
+      task.all_heads_agree += agree ? 1 : 0;
       double l1_f = 0, l1_q = 0;
       for (int i = 0; i < kThetaSize; ++i) {
         l1_f += std::fabs(double{theta[static_cast<size_t>(i)]} - labels->theta[static_cast<size_t>(i)]);
