@@ -1,0 +1,312 @@
+"""Fake-quant simulation of the whole network, to compare lowerings before building them.
+
+Not bit-exact with the int8 runtime: it quantizes like codegen (BN folded; int8 symmetric per
+output channel weights; per-tensor min/max activations over the calibration clips, int8
+asymmetric or int16 symmetric; each encoder's token row its own tensor, as
+`--split-token-rows`) but rounds in float, and keeps the attention scores and probabilities in
+float (int16 in the package). Its "package" lowering reproduces the package's logit SQNR
+(35.7 / 28.6 / 28.7 dB against 35 / 28.5 / 28 measured by sqhoi-parity), so its rows say what
+another precision would buy (docs/parity.md, "What limits the agreement"). Each row prints the
+backbone features' and the logits' SQNR, the theta error and the top-1 agreement with float.
+
+  /usr/bin/python3 models/sqhoi/fake_quant_sim.py --checkpoint models/trained/edge \
+      --dataset build/release/synth_edge --calibration build/release/models/edge_trained_calibration_1/clips
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import torch
+import torch.nn.functional as F
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from sqhoi import safetensors_io  # noqa: E402
+from sqhoi.config import load_config  # noqa: E402
+from sqhoi.export import load_state  # noqa: E402
+from sqhoi.model import HAND_PARAMS, SQHOI  # noqa: E402
+from sqhoi.superquadric import decode_theta  # noqa: E402
+from sqhoi.transformer import sine_pe  # noqa: E402
+
+HEADS = ("action", "verb", "noun")
+INT16_LINEARS = ("hand_mlp.fc3", "theta_raw")  # the package's --int16-linears
+
+
+def fold(conv, bn):
+    s = bn.weight / torch.sqrt(bn.running_var + bn.eps)
+    return (conv.weight * s[:, None, None, None]).detach(), (bn.bias - bn.running_mean * s).detach()
+
+
+def folded_convs(bb):
+    """name -> (weight, bias, stride, padding) with BatchNorm folded, codegen's tensor names."""
+    convs = {"conv1": (*fold(bb.conv1, bb.bn1), 2, 3)}
+    for i in range(1, 5):
+        for j, blk in enumerate(getattr(bb, f"layer{i}")):
+            n = f"layer{i}.{j}"
+            convs[n + ".conv1"] = (*fold(blk.conv1, blk.bn1), blk.conv1.stride[0], 1)
+            convs[n + ".conv2"] = (*fold(blk.conv2, blk.bn2), 1, 1)
+            if blk.downsample is not None:
+                convs[n + ".downsample"] = (*fold(blk.downsample[0], blk.downsample[1]), blk.downsample[0].stride[0], 0)
+    return convs
+
+
+def int8_weights(w):
+    """Symmetric per output channel (dimension 0), [-127, 127]."""
+    s = w.abs().amax(tuple(range(1, w.dim())), keepdim=True).clamp_min(1e-12) / 127
+    return torch.round(w / s) * s
+
+
+class Quantizer:
+    """First pass records each tensor's range; then bits(name) -> 8 (asymmetric), 16 (symmetric, range
+    times int16_range_scale) or None (float)."""
+
+    def __init__(self, bits, int16_range_scale=1.0):
+        self.bits, self.scale16, self.ranges, self.calibrating = bits, int16_range_scale, {}, True
+
+    def __call__(self, name, x):
+        if self.calibrating:
+            lo, hi = self.ranges.get(name, (0.0, 0.0))
+            self.ranges[name] = (min(lo, x.min().item()), max(hi, x.max().item()))
+            return x
+        b = self.bits(name)
+        if b is None:
+            return x
+        lo, hi = self.ranges[name]
+        if b == 8:
+            s = max(hi - lo, 1e-12) / 255
+            zp = round(-128 - lo / s)
+            return (torch.clamp(torch.round(x / s) + zp, -128, 127) - zp) * s
+        s = max(abs(lo), abs(hi), 1e-12) * self.scale16 / 32767
+        return torch.clamp(torch.round(x / s), -32767, 32767) * s
+
+
+FLOAT = Quantizer(lambda n: None)
+FLOAT.calibrating = False
+
+
+def backbone(x, convs, q, quantize_weights):
+    def conv(n, x):
+        w, b, stride, pad = convs[n]
+        return F.conv2d(x, int8_weights(w) if quantize_weights else w, b, stride, pad)
+
+    x = q("conv1", torch.relu(conv("conv1", x)))
+    x = q("maxpool", F.max_pool2d(x, 3, 2, 1))
+    for i in range(1, 5):
+        for j in range(2):
+            n = f"layer{i}.{j}"
+            identity = q(n + ".downsample", conv(n + ".downsample", x)) if n + ".downsample" in convs else x
+            y = q(n + ".conv1", torch.relu(conv(n + ".conv1", x)))
+            y = q(n + ".conv2", conv(n + ".conv2", y))
+            x = q(n, torch.relu(y + identity))
+    return q("features", x.mean((2, 3)))
+
+
+class Temporal:
+    """model.temporal() with every tensor codegen lowers passed through q(name, x). Residual streams
+    are named "stream:<module>..."; split token rows "<name>.token" / "<name>.rows"."""
+
+    def __init__(self, model, q, quantize_weights):
+        self.m, self.q, self.qw = model, q, quantize_weights
+
+    def linear(self, name, mod, x):
+        return self.q(name, F.linear(x, int8_weights(mod.weight) if self.qw else mod.weight, mod.bias))
+
+    def rows(self, name, y, split):
+        if not split:
+            return self.q(name, y)
+        return torch.cat([self.q(name + ".token", y[:, :1]), self.q(name + ".rows", y[:, 1:])], 1)
+
+    def attention(self, name, a, qin, kin, vin, allowed):
+        B, Lq, d = qin.shape
+        h, dh = a.heads, d // a.heads
+        Q = self.linear(name + ".q_proj", a.q_proj, qin).view(B, Lq, h, dh).transpose(1, 2)
+        K = self.linear(name + ".k_proj", a.k_proj, kin).view(B, -1, h, dh).transpose(1, 2)
+        V = self.linear(name + ".v_proj", a.v_proj, vin).view(B, -1, h, dh).transpose(1, 2)
+        scores = (Q @ K.transpose(-1, -2)) / math.sqrt(dh)
+        if allowed is not None:
+            any_key = allowed.any(-1, keepdim=True)
+            scores = scores.masked_fill(~(allowed | ~any_key)[:, None], float("-inf"))
+            probs = scores.softmax(-1) * any_key[:, None].to(scores.dtype)
+        else:
+            probs = scores.softmax(-1)
+        out = self.q(name + ".attention", (probs @ V).transpose(1, 2).reshape(B, Lq, d))
+        return self.linear(name + ".out_proj", a.out_proj, out)
+
+    def ffn(self, name, f, x):
+        return self.linear(name + ".fc2", f.fc2, torch.relu(self.linear(name + ".fc1", f.fc1, x)))
+
+    def encoder(self, name, enc, x, key_present):
+        B, L, d = x.shape
+        x = self.rows("stream:" + name + ".input", torch.cat([enc.token.expand(B, 1, d), x], 1), True)
+        pe = sine_pe(L + 1, d).to(x)
+        keys = torch.cat([torch.ones_like(key_present[:, :1]), key_present], 1)
+        allowed = keys[:, None, :].expand(B, L + 1, L + 1)
+        for i, layer in enumerate(enc.layers):
+            n = f"{name}.layers.{i}"
+            h = self.rows(n + ".norm1", layer.norm1(x), True)
+            hp = self.q(n + ".norm1_pe", h + pe)
+            x = self.rows("stream:" + n + ".residual1", x + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, allowed), True)
+            h = self.rows(n + ".norm2", layer.norm2(x), True)
+            x = self.rows("stream:" + n + ".out", x + self.ffn(n + ".ffn", layer.ffn, h), True)
+        return self.rows(name + ".out", enc.norm(x), True)
+
+    def decoder(self, name, dec, q, mem, cross_allowed):
+        d = q.shape[-1]
+        pe_q = sine_pe(q.shape[1], d).to(q)
+        mem_pe = self.q(name + ".memory_pe", mem + sine_pe(mem.shape[1], d, start=1).to(q))
+        for i, layer in enumerate(dec.layers):
+            n = f"{name}.layers.{i}"
+            h = self.q(n + ".norm1", layer.norm1(q))
+            hp = self.q(n + ".norm1_pe", h + pe_q)
+            q = self.q("stream:" + n + ".residual1", q + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, None))
+            hp = self.q(n + ".norm2_pe", self.q(n + ".norm2", layer.norm2(q)) + pe_q)
+            q = self.q("stream:" + n + ".residual2",
+                       q + self.attention(n + ".cross_attn", layer.cross_attn, hp, mem_pe, mem, cross_allowed))
+            q = self.q("stream:" + n + ".out", q + self.ffn(n + ".ffn", layer.ffn, self.q(n + ".norm3", layer.norm3(q))))
+        return self.q(name + ".out", dec.norm(q))
+
+    def mlp(self, name, mlp, x):
+        x = torch.relu(self.linear(name + ".fc1", mlp.fc1, x))
+        return torch.relu(self.linear(name + ".fc2", mlp.fc2, x)), mlp.fc3
+
+    def __call__(self, features, valid):
+        m = self.m
+        B, T, _ = features.shape
+        x = self.q("features", features)
+        if m.feat_proj is not None:
+            x = self.linear("feat_proj", m.feat_proj, x)
+        frame = torch.arange(T)
+        present = frame[None, :] < valid[:, None]
+        app = self.encoder("app_encoder", m.app_encoder, x, present)
+        t_img, x_app = app[:, 0], app[:, 1:]
+        window = (frame // m.t)[None, :] == torch.arange(m.N)[:, None]
+        t_geo = self.decoder("geo_decoder", m.geo_decoder, m.geo_decoder.query.expand(B, -1, -1), x,
+                             window[None] & present[:, None, :])
+        theta_raw = self.linear("theta_raw", m.sq_head, t_geo.flatten(1))
+        theta = self.q("theta", decode_theta(theta_raw))
+        hand = self.encoder("hand_encoder", m.hand_encoder, t_geo, torch.ones(B, m.N, dtype=torch.bool))
+        t_verb, x_geo = hand[:, 0], hand[:, 1:]
+        h, fc3 = self.mlp("hand_mlp", m.hand_mlp, x_geo)
+        params = self.linear("hand_mlp.fc3", fc3, h).reshape(B, T, 2, HAND_PARAMS)
+        inter = self.decoder("inter_decoder", m.inter_decoder, x_geo, x_app, present[:, None, :].expand(B, m.N, T))
+        a, fc3 = self.mlp("action_mlp", m.action_mlp, self.q("inter_mean", inter.mean(1)))
+        return {"theta_raw": theta_raw, "theta": theta, "hand_params": params,
+                "noun_logits": self.linear("noun_logits", m.noun_head, torch.cat([theta, t_img], -1)),
+                "verb_logits": self.linear("verb_logits", m.verb_head, torch.cat([t_verb, t_img], -1)),
+                "action_logits": self.linear("action_logits", fc3, a)}
+
+
+def package_bits(name):
+    """The committed package: int16 residual streams and int16 heads of INT16_LINEARS, else int8."""
+    return 16 if name.startswith("stream:") or name in INT16_LINEARS else 8
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="directory with model.safetensors and config.json")
+    p.add_argument("--dataset", required=True, help="sqhoi-synth dataset directory")
+    p.add_argument("--split", default="S0")
+    p.add_argument("--calibration", required=True, help="directory of sqhoi-synth calibration clips")
+    p.add_argument("--threads", type=int, default=2)
+    a = p.parse_args()
+    torch.set_num_threads(a.threads)
+    cfg = load_config(os.path.join(a.checkpoint, "config.json"))
+    model = SQHOI(cfg)
+    load_state(model, os.path.join(a.checkpoint, "model.safetensors"))
+    model.eval()
+
+    def load(path):
+        return torch.tensor(safetensors_io.read(path)["input.clip"])
+
+    test = json.load(open(os.path.join(a.dataset, "splits", f"{a.split}.json")))["test"]
+    print(f"loading {len(test)} test clips", file=sys.stderr, flush=True)
+    clips = torch.stack([load(os.path.join(a.dataset, t)) for t in test])
+    cal = torch.stack([load(os.path.join(a.calibration, f)) for f in sorted(os.listdir(a.calibration))])
+    convs = folded_convs(model.backbone)
+    T = cfg["frames"]
+
+    @torch.no_grad()
+    def features(c, q, quantize_weights):
+        out = []
+        for i in range(0, len(c), 8):
+            x = model.normalise(c[i:i + 8]).flatten(0, 1)
+            out.append(backbone(x, convs, q, quantize_weights).view(x.shape[0] // T, T, -1))
+        return torch.cat(out)
+
+    def valid(c):
+        return torch.full((len(c),), T)
+
+    f_ref = features(clips, FLOAT, False)
+    with torch.no_grad():
+        ref = model.temporal(f_ref, valid(clips))
+        same = Temporal(model, FLOAT, False)(f_ref, valid(clips))
+    for k in ("action_logits", "theta", "hand_params"):  # the traced forward is the model's
+        if not torch.allclose(ref[k], same[k], atol=1e-3):
+            raise SystemExit(f"fake_quant_sim: Temporal differs from SQHOI.temporal on {k}")
+    ref_top = {h: ref[f"{h}_logits"].argmax(-1) for h in HEADS}
+    for h in HEADS:
+        top2 = ref[f"{h}_logits"].topk(2, -1).values
+        margins = (top2[:, 0] - top2[:, 1]).sort().values
+        print(f"{h} float top-1 margins, smallest five: {[round(v, 3) for v in margins[:5].tolist()]} "
+              f"(logit std {ref[f'{h}_logits'].std().item():.2f})")
+
+    def sqnr(ref_x, x):
+        return 10 * torch.log10((ref_x ** 2).sum() / ((ref_x - x) ** 2).sum().clamp_min(1e-30)).item()
+
+    def run(label, backbone_bits, temporal_bits, weights=True, int16_range_scale=1.0):
+        """backbone_bits / temporal_bits: name -> 8, 16, None; None for the whole function: float module.
+        16x8 rows widen the int16 ranges 1.5x: at the calibrated range saturation dominates (31.3 dB
+        backbone features, against 41.9 at 1.5x)."""
+        f = f_ref
+        if backbone_bits is not None:
+            q = Quantizer(backbone_bits, int16_range_scale)
+            features(cal, q, weights)
+            q.calibrating = False
+            f = features(clips, q, weights)
+        with torch.no_grad():
+            if temporal_bits is None:
+                out = model.temporal(f, valid(clips))
+            else:
+                q = Quantizer(temporal_bits, int16_range_scale)
+                Temporal(model, q, weights)(features(cal, FLOAT, False), valid(cal))
+                q.calibrating = False
+                out = Temporal(model, q, weights)(f, valid(clips))
+        agree = "/".join(str(int((out[f"{h}_logits"].argmax(-1) == ref_top[h]).sum())) for h in HEADS)
+        logits = "/".join(f"{sqnr(ref[f'{h}_logits'], out[f'{h}_logits']):.1f}" for h in HEADS)
+        theta = (ref["theta"] - out["theta"]).abs().mean().item()
+        print(f"{label:58s} features {sqnr(f_ref, f):5.1f} dB, logits {logits} dB, theta L1 {theta:.4f}, "
+              f"agreement {agree} of {len(clips)}", flush=True)
+
+    def int8(name):
+        return 8
+
+    def int16(name):
+        return 16
+
+    def weights_only(name):
+        return None
+
+    def geo_decoder_16x8(name):
+        return 16 if name.startswith(("geo_decoder", "stream:geo_decoder")) else package_bits(name)
+
+    print("backbone only (float temporal modules):")
+    run("  int8 weights, float activations", weights_only, None)
+    run("  int8 weights and activations (the package)", int8, None)
+    run("  int8, block outputs and features int16", lambda n: 16 if n.count(".") == 1 or n == "features" else 8, None)
+    run("  int8 weights, int16 activations (16x8)", int16, None, int16_range_scale=1.5)
+    print("temporal modules only (float features):")
+    run("  int8 weights, float activations", None, weights_only)
+    run("  the package", None, package_bits)
+    run("  16x8 (int16 activations)", None, int16, int16_range_scale=1.5)
+    print("whole network:")
+    run("  int8 weights, float activations", weights_only, weights_only)
+    run("  the package", int8, package_bits)
+    run("  the package, geo decoder 16x8", int8, geo_decoder_16x8, int16_range_scale=1.5)
+    run("  int8 backbone, 16x8 temporal modules", int8, int16, int16_range_scale=1.5)
+    run("  16x8 but the stem (conv1, maxpool), 16x8 temporal", lambda n: 8 if n in ("conv1", "maxpool") else 16, int16, int16_range_scale=1.5)
+    run("  16x8 everywhere", int16, int16, int16_range_scale=1.5)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,57 @@
+import unittest
+
+import torch
+
+import support
+from sqhoi import fake_quant_sim as sim
+
+
+def features(seed, model, batch):
+    g = torch.Generator().manual_seed(seed)
+    return torch.rand(batch, model.T, model.cfg["backbone_widths"][3], generator=g) * 2.0
+
+
+def calibrated(bits, model, x, valid, scale=1.0):
+    q = sim.Quantizer(bits, scale)
+    with torch.no_grad():
+        sim.Temporal(model, q, True)(x, valid)
+    q.calibrating = False
+    return q
+
+
+class FakeQuantSimTest(unittest.TestCase):
+    def setUp(self):
+        self.model = support.edge_model()
+        self.x = features(1, self.model, 2)
+        self.valid = torch.tensor([self.model.T, self.model.T // 2 + 1])  # one warm-up clip: the masks matter
+
+    def test_unquantized_trace_is_the_models_temporal_forward(self):
+        with torch.no_grad():
+            ref = self.model.temporal(self.x, self.valid)
+            out = sim.Temporal(self.model, sim.FLOAT, False)(self.x, self.valid)
+        for k in ("theta_raw", "theta", "hand_params", "noun_logits", "verb_logits", "action_logits"):
+            torch.testing.assert_close(out[k], ref[k], atol=1e-4, rtol=1e-4, msg=k)
+
+    def test_int8_error_is_at_most_half_a_step_inside_the_calibrated_range(self):
+        q = sim.Quantizer(lambda n: 8)
+        x = torch.linspace(-3.0, 5.0, 1001)
+        self.assertTrue(torch.equal(q("t", x), x))  # the calibration pass passes values through
+        q.calibrating = False
+        step = 8.0 / 255
+        self.assertLessEqual((q("t", x) - x).abs().max().item(), step / 2 + 1e-6)
+        self.assertAlmostEqual(q("t", torch.tensor([100.0])).item(), 5.0, delta=step)  # saturates
+
+    def test_int16_activations_track_float_closer_than_int8(self):
+        with torch.no_grad():
+            ref = self.model.temporal(self.x, self.valid)
+            err = {}
+            for bits in (8, 16):
+                q = calibrated(lambda n, b=bits: b, self.model, self.x, self.valid, 1.5 if bits == 16 else 1.0)
+                out = sim.Temporal(self.model, q, True)(self.x, self.valid)
+                err[bits] = (out["action_logits"] - ref["action_logits"]).pow(2).mean().item()
+        self.assertGreater(err[8], 0.0)
+        self.assertLess(err[16], err[8] / 4)
+
+
+if __name__ == "__main__":
+    unittest.main()
