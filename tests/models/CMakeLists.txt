@@ -14,14 +14,14 @@ if(TARGET sqhoi_model_edge_trained)
   sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)
   target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Task-level parity of the trained package (split token rows, int16 residual streams,
-  # hand head and theta_raw) on the first 36 S0 test clips (one per action), rendered in
-  # memory (docs/parity.md). MEPE +0.5 mm is issue 8's target; measured: MEPE +0.30 mm,
-  # action drop -2.78 points (int8 one clip better), agreement min 35/36, theta error
-  # <= 0.085, joints 3.3 mm. On the full S0 test split: action drop 0.35 points, MEPE
-  # +0.04 mm; issue 8's agreement target (>= 99%) is met by verb only (action 98.3%).
-  add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 36
+  # hand head and theta_raw) on the whole S0 test split (288 clips, rendered in memory;
+  # docs/parity.md), with issue 8's action and MEPE targets: measured action drop 0.35 points
+  # (<= 0.5), MEPE +0.04 mm (<= 0.5), theta error <= 0.138, joints 2.8 mm. Issue 8's
+  # agreement target (>= 99%) is not met (action 98.3%, verb 99.0%, noun 98.3%): the bound
+  # here, 0.975 (at most 7 of 288 flips per head), guards against regressions only.
+  add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 288
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
-           --max-mepe-increase-mm 0.5 --max-action-top1-drop 3 --min-top1-agreement 0.9
+           --max-mepe-increase-mm 0.5 --max-action-top1-drop 0.5 --min-top1-agreement 0.975
            --max-theta-error 0.15 --max-joint-error-mm 6)
   set_tests_properties(parity_edge_trained PROPERTIES LABELS "models;parity" TIMEOUT 600)
   # The main job end to end on a few frames: overlays, strip and latency plot written.
