@@ -102,27 +102,34 @@ def backbone(x, convs, q, quantize_weights):
     return q("features", x.mean((2, 3)))
 
 
+def divide(x, s):
+    return x if s is None else x / s
+
+
 class Temporal:
     """model.temporal() with every tensor codegen lowers passed through q(name, x). Residual streams
-    are named "stream:<module>..."; split token rows "<name>.token" / "<name>.rows"."""
+    are named "stream:<module>..."; split token rows "<name>.token" / "<name>.rows". smooth: LayerNorm
+    name -> per-channel s (SmoothQuant: the LayerNorm output, and the PE added to it, divided by s, the
+    reading Linears' weight columns multiplied by s; the same float math)."""
 
-    def __init__(self, model, q, quantize_weights):
-        self.m, self.q, self.qw = model, q, quantize_weights
+    def __init__(self, model, q, quantize_weights, smooth=None):
+        self.m, self.q, self.qw, self.smooth = model, q, quantize_weights, smooth or {}
 
-    def linear(self, name, mod, x):
-        return self.q(name, F.linear(x, int8_weights(mod.weight) if self.qw else mod.weight, mod.bias))
+    def linear(self, name, mod, x, s=None):
+        w = mod.weight if s is None else mod.weight * s
+        return self.q(name, F.linear(x, int8_weights(w) if self.qw else w, mod.bias))
 
     def rows(self, name, y, split):
         if not split:
             return self.q(name, y)
         return torch.cat([self.q(name + ".token", y[:, :1]), self.q(name + ".rows", y[:, 1:])], 1)
 
-    def attention(self, name, a, qin, kin, vin, allowed):
+    def attention(self, name, a, qin, kin, vin, allowed, s_q=None, s_kv=None):
         B, Lq, d = qin.shape
         h, dh = a.heads, d // a.heads
-        Q = self.linear(name + ".q_proj", a.q_proj, qin).view(B, Lq, h, dh).transpose(1, 2)
-        K = self.linear(name + ".k_proj", a.k_proj, kin).view(B, -1, h, dh).transpose(1, 2)
-        V = self.linear(name + ".v_proj", a.v_proj, vin).view(B, -1, h, dh).transpose(1, 2)
+        Q = self.linear(name + ".q_proj", a.q_proj, qin, s_q).view(B, Lq, h, dh).transpose(1, 2)
+        K = self.linear(name + ".k_proj", a.k_proj, kin, s_kv).view(B, -1, h, dh).transpose(1, 2)
+        V = self.linear(name + ".v_proj", a.v_proj, vin, s_kv).view(B, -1, h, dh).transpose(1, 2)
         scores = (Q @ K.transpose(-1, -2)) / math.sqrt(dh)
         if allowed is not None:
             any_key = allowed.any(-1, keepdim=True)
@@ -133,8 +140,8 @@ class Temporal:
         out = self.q(name + ".attention", (probs @ V).transpose(1, 2).reshape(B, Lq, d))
         return self.linear(name + ".out_proj", a.out_proj, out)
 
-    def ffn(self, name, f, x):
-        return self.linear(name + ".fc2", f.fc2, torch.relu(self.linear(name + ".fc1", f.fc1, x)))
+    def ffn(self, name, f, x, s=None):
+        return self.linear(name + ".fc2", f.fc2, torch.relu(self.linear(name + ".fc1", f.fc1, x, s)))
 
     def encoder(self, name, enc, x, key_present):
         B, L, d = x.shape
@@ -144,11 +151,13 @@ class Temporal:
         allowed = keys[:, None, :].expand(B, L + 1, L + 1)
         for i, layer in enumerate(enc.layers):
             n = f"{name}.layers.{i}"
-            h = self.rows(n + ".norm1", layer.norm1(x), True)
-            hp = self.q(n + ".norm1_pe", h + pe)
-            x = self.rows("stream:" + n + ".residual1", x + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, allowed), True)
-            h = self.rows(n + ".norm2", layer.norm2(x), True)
-            x = self.rows("stream:" + n + ".out", x + self.ffn(n + ".ffn", layer.ffn, h), True)
+            s1, s2 = self.smooth.get(n + ".norm1"), self.smooth.get(n + ".norm2")
+            h = self.rows(n + ".norm1", divide(layer.norm1(x), s1), True)
+            hp = self.q(n + ".norm1_pe", h + divide(pe, s1))
+            x = self.rows("stream:" + n + ".residual1",
+                          x + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, allowed, s1, s1), True)
+            h = self.rows(n + ".norm2", divide(layer.norm2(x), s2), True)
+            x = self.rows("stream:" + n + ".out", x + self.ffn(n + ".ffn", layer.ffn, h, s2), True)
         return self.rows(name + ".out", enc.norm(x), True)
 
     def decoder(self, name, dec, q, mem, cross_allowed):
@@ -157,13 +166,16 @@ class Temporal:
         mem_pe = self.q(name + ".memory_pe", mem + sine_pe(mem.shape[1], d, start=1).to(q))
         for i, layer in enumerate(dec.layers):
             n = f"{name}.layers.{i}"
-            h = self.q(n + ".norm1", layer.norm1(q))
-            hp = self.q(n + ".norm1_pe", h + pe_q)
-            q = self.q("stream:" + n + ".residual1", q + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, None))
-            hp = self.q(n + ".norm2_pe", self.q(n + ".norm2", layer.norm2(q)) + pe_q)
+            s1, s2, s3 = (self.smooth.get(f"{n}.norm{k}") for k in (1, 2, 3))
+            h = self.q(n + ".norm1", divide(layer.norm1(q), s1))
+            hp = self.q(n + ".norm1_pe", h + divide(pe_q, s1))
+            q = self.q("stream:" + n + ".residual1",
+                       q + self.attention(n + ".self_attn", layer.self_attn, hp, hp, h, None, s1, s1))
+            hp = self.q(n + ".norm2_pe", self.q(n + ".norm2", divide(layer.norm2(q), s2)) + divide(pe_q, s2))
             q = self.q("stream:" + n + ".residual2",
-                       q + self.attention(n + ".cross_attn", layer.cross_attn, hp, mem_pe, mem, cross_allowed))
-            q = self.q("stream:" + n + ".out", q + self.ffn(n + ".ffn", layer.ffn, self.q(n + ".norm3", layer.norm3(q))))
+                       q + self.attention(n + ".cross_attn", layer.cross_attn, hp, mem_pe, mem, cross_allowed, s2))
+            h = self.q(n + ".norm3", divide(layer.norm3(q), s3))
+            q = self.q("stream:" + n + ".out", q + self.ffn(n + ".ffn", layer.ffn, h, s3))
         return self.q(name + ".out", dec.norm(q))
 
     def mlp(self, name, mlp, x):
@@ -195,6 +207,33 @@ class Temporal:
                 "noun_logits": self.linear("noun_logits", m.noun_head, torch.cat([theta, t_img], -1)),
                 "verb_logits": self.linear("verb_logits", m.verb_head, torch.cat([t_verb, t_img], -1)),
                 "action_logits": self.linear("action_logits", fc3, a)}
+
+
+def smoothing_scales(model, features, valid, alpha=0.5):
+    """SmoothQuant scales of every transformer-layer LayerNorm whose output Linears read:
+    s_j = max|x_j|^alpha / max|W_:j|^(1 - alpha) over the calibration clips and the reading weights."""
+    x_max = {}
+
+    def record(name, x):
+        for suffix in (".token", ".rows"):  # a split token stream: one LayerNorm, one s
+            name = name[: -len(suffix)] if name.endswith(suffix) else name
+        if name.rsplit(".", 1)[-1] in ("norm1", "norm2", "norm3"):
+            m = x.abs().flatten(0, -2).amax(0)
+            x_max[name] = torch.maximum(x_max[name], m) if name in x_max else m
+        return x
+
+    with torch.no_grad():
+        Temporal(model, record, False)(features, valid)
+    scales = {}
+    for name, xm in x_max.items():
+        layer = model.get_submodule(name.rsplit(".", 1)[0])
+        norm = name.rsplit(".", 1)[1]
+        readers = {"norm1": [layer.self_attn.q_proj, layer.self_attn.k_proj, layer.self_attn.v_proj],
+                   "norm2": [layer.cross_attn.q_proj] if hasattr(layer, "cross_attn") else [layer.ffn.fc1],
+                   "norm3": [layer.ffn.fc1]}[norm]
+        w_max = torch.stack([r.weight.detach().abs().amax(0) for r in readers]).amax(0)
+        scales[name] = (xm.clamp_min(1e-5) ** alpha / w_max.clamp_min(1e-5) ** (1 - alpha)).clamp_min(1e-5)
+    return scales
 
 
 def package_bits(name):
@@ -237,7 +276,8 @@ def main():
     def valid(c):
         return torch.full((len(c),), T)
 
-    f_ref = features(clips, FLOAT, False)
+    f_ref, f_cal = features(clips, FLOAT, False), features(cal, FLOAT, False)
+    smooth = smoothing_scales(model, f_cal, valid(cal))
     with torch.no_grad():
         ref = model.temporal(f_ref, valid(clips))
         same = Temporal(model, FLOAT, False)(f_ref, valid(clips))
@@ -254,7 +294,7 @@ def main():
     def sqnr(ref_x, x):
         return 10 * torch.log10((ref_x ** 2).sum() / ((ref_x - x) ** 2).sum().clamp_min(1e-30)).item()
 
-    def run(label, backbone_bits, temporal_bits, weights=True, int16_range_scale=1.0):
+    def run(label, backbone_bits, temporal_bits, weights=True, int16_range_scale=1.0, smooth=None):
         """backbone_bits / temporal_bits: name -> 8, 16, None; None for the whole function: float module.
         16x8 rows widen the int16 ranges 1.5x: at the calibrated range saturation dominates (31.3 dB
         backbone features, against 41.9 at 1.5x)."""
@@ -269,9 +309,9 @@ def main():
                 out = model.temporal(f, valid(clips))
             else:
                 q = Quantizer(temporal_bits, int16_range_scale)
-                Temporal(model, q, weights)(features(cal, FLOAT, False), valid(cal))
+                Temporal(model, q, weights, smooth)(f_cal, valid(cal))
                 q.calibrating = False
-                out = Temporal(model, q, weights)(f, valid(clips))
+                out = Temporal(model, q, weights, smooth)(f, valid(clips))
         agree = "/".join(str(int((out[f"{h}_logits"].argmax(-1) == ref_top[h]).sum())) for h in HEADS)
         logits = "/".join(f"{sqnr(ref[f'{h}_logits'], out[f'{h}_logits']):.1f}" for h in HEADS)
         theta = (ref["theta"] - out["theta"]).abs().mean().item()
@@ -299,9 +339,11 @@ def main():
     run("  int8 weights, float activations", None, weights_only)
     run("  the package", None, package_bits)
     run("  16x8 (int16 activations)", None, int16, int16_range_scale=1.5)
+    run("  the package, SmoothQuant (alpha 0.5) on the LayerNorms", None, package_bits, smooth=smooth)
     print("whole network:")
     run("  int8 weights, float activations", weights_only, weights_only)
     run("  the package", int8, package_bits)
+    run("  the package, SmoothQuant (alpha 0.5) on the LayerNorms", int8, package_bits, smooth=smooth)
     run("  the package, geo decoder 16x8", int8, geo_decoder_16x8, int16_range_scale=1.5)
     run("  int8 backbone, 16x8 temporal modules", int8, int16, int16_range_scale=1.5)
     run("  16x8 but the stem (conv1, maxpool), 16x8 temporal", lambda n: 8 if n in ("conv1", "maxpool") else 16, int16, int16_range_scale=1.5)

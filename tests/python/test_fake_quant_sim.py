@@ -32,6 +32,16 @@ class FakeQuantSimTest(unittest.TestCase):
         for k in ("theta_raw", "theta", "hand_params", "noun_logits", "verb_logits", "action_logits"):
             torch.testing.assert_close(out[k], ref[k], atol=1e-4, rtol=1e-4, msg=k)
 
+    def test_smoothing_keeps_the_float_math(self):
+        smooth = sim.smoothing_scales(self.model, self.x, self.valid)
+        self.assertEqual(len(smooth), 2 * 2 * 2 + 2 * 2 * 3)  # 2 encoders x 2 layers x norm1-2, 2 decoders x 2 x norm1-3
+        self.assertTrue(any((s - 1).abs().max() > 0.1 for s in smooth.values()))
+        with torch.no_grad():
+            ref = self.model.temporal(self.x, self.valid)
+            out = sim.Temporal(self.model, sim.FLOAT, False, smooth)(self.x, self.valid)
+        for k in ("theta_raw", "hand_params", "noun_logits", "verb_logits", "action_logits"):
+            torch.testing.assert_close(out[k], ref[k], atol=1e-3, rtol=1e-3, msg=k)
+
     def test_int8_error_is_at_most_half_a_step_inside_the_calibrated_range(self):
         q = sim.Quantizer(lambda n: 8)
         x = torch.linspace(-3.0, 5.0, 1001)
