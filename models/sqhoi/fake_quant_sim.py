@@ -51,10 +51,15 @@ def folded_convs(bb):
     return convs
 
 
-def int8_weights(w):
-    """Symmetric per output channel (dimension 0), [-127, 127]."""
+def int8_codes(w):
+    """Symmetric per output channel (dimension 0): (codes in [-127, 127], scales)."""
     s = w.abs().amax(tuple(range(1, w.dim())), keepdim=True).clamp_min(1e-12) / 127
-    return torch.round(w / s) * s
+    return torch.round(w / s), s
+
+
+def int8_weights(w):
+    codes, s = int8_codes(w)
+    return codes * s
 
 
 class Quantizer:
@@ -236,6 +241,19 @@ def smoothing_scales(model, features, valid, alpha=0.5):
     return scales
 
 
+def int16_accumulator_bounds(model):
+    """(max over output channels of sum_k |w_q|, name, K) of every conv and Linear, largest first: with
+    int16 symmetric inputs (|x_q| <= 32767) an int32 accumulator cannot overflow where this stays below
+    2^31 / 32767 = 65537 (bias aside)."""
+    def worst(w):
+        return int8_codes(w)[0].abs().flatten(1).sum(1).max().item()
+
+    rows = [(worst(w), "backbone." + n, w[0].numel()) for n, (w, _, _, _) in folded_convs(model.backbone).items()]
+    rows += [(worst(mod.weight.detach()), n, mod.weight.shape[1])
+             for n, mod in model.named_modules() if isinstance(mod, torch.nn.Linear) and not n.startswith("backbone")]
+    return sorted(rows, reverse=True)
+
+
 def package_bits(name):
     """The committed package: int16 residual streams and int16 heads of INT16_LINEARS, else int8."""
     return 16 if name.startswith("stream:") or name in INT16_LINEARS else 8
@@ -276,6 +294,10 @@ def main():
     def valid(c):
         return torch.full((len(c),), T)
 
+    bounds = int16_accumulator_bounds(model)
+    print(f"16x8 int32 accumulators: {sum(b > 65537 for b, _, _ in bounds)} of {len(bounds)} layers could overflow; "
+          "largest sum|w_q| per output channel (limit 65537): "
+          + ", ".join(f"{n} {b:.0f} (K {k})" for b, n, k in bounds[:3]))
     f_ref, f_cal = features(clips, FLOAT, False), features(cal, FLOAT, False)
     smooth = smoothing_scales(model, f_cal, valid(cal))
     with torch.no_grad():

@@ -42,6 +42,18 @@ class FakeQuantSimTest(unittest.TestCase):
         for k in ("theta_raw", "hand_params", "noun_logits", "verb_logits", "action_logits"):
             torch.testing.assert_close(out[k], ref[k], atol=1e-3, rtol=1e-3, msg=k)
 
+    def test_accumulator_bounds_cover_every_layer_within_the_code_range(self):
+        rows = sim.int16_accumulator_bounds(self.model)
+        convs = len(sim.folded_convs(self.model.backbone))
+        linears = sum(isinstance(m, torch.nn.Linear) for n, m in self.model.named_modules() if not n.startswith("backbone"))
+        self.assertEqual(len(rows), convs + linears)
+        self.assertEqual(rows, sorted(rows, reverse=True))
+        for bound, name, k in rows:
+            self.assertGreaterEqual(bound, 127, name)  # every channel's largest weight is code 127
+            self.assertLessEqual(bound, 127 * k, name)
+        codes, _ = sim.int8_codes(torch.tensor([[0.5, -1.0, 0.25], [2.0, 0.0, -0.01]]))
+        self.assertTrue(torch.equal(codes, torch.tensor([[64.0, -127.0, 32.0], [127.0, 0.0, -1.0]])))
+
     def test_int8_error_is_at_most_half_a_step_inside_the_calibrated_range(self):
         q = sim.Quantizer(lambda n: 8)
         x = torch.linspace(-3.0, 5.0, 1001)
