@@ -267,6 +267,12 @@ def main():
     p.add_argument("--calibration", required=True, help="directory of sqhoi-synth calibration clips")
     p.add_argument("--threads", type=int, default=2)
     a = p.parse_args()
+    split_file = os.path.join(a.dataset, "splits", f"{a.split}.json")
+    for path in (os.path.join(a.checkpoint, "config.json"), os.path.join(a.checkpoint, "model.safetensors"), split_file):
+        if not os.path.isfile(path):
+            raise SystemExit(f"fake_quant_sim: {path} does not exist")
+    if not os.path.isdir(a.calibration) or not os.listdir(a.calibration):
+        raise SystemExit(f"fake_quant_sim: calibration directory {a.calibration} is missing or empty")
     torch.set_num_threads(a.threads)
     cfg = load_config(os.path.join(a.checkpoint, "config.json"))
     model = SQHOI(cfg)
@@ -276,7 +282,8 @@ def main():
     def load(path):
         return torch.tensor(safetensors_io.read(path)["input.clip"])
 
-    test = json.load(open(os.path.join(a.dataset, "splits", f"{a.split}.json")))["test"]
+    with open(split_file) as f:
+        test = json.load(f)["test"]
     print(f"loading {len(test)} test clips", file=sys.stderr, flush=True)
     clips = torch.stack([load(os.path.join(a.dataset, t)) for t in test])
     cal = torch.stack([load(os.path.join(a.calibration, f)) for f in sorted(os.listdir(a.calibration))])
