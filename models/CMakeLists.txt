@@ -27,8 +27,17 @@ if(SQHOI_TRAINED_SPLIT_TOKEN_ROWS)
 endif()
 set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams of the trained edge package")
 # The hand head's one output scale spans radians and metres: int8 steps are 2 cm.
-# theta_raw likewise mixes exponents, sizes, angles and translations.
-set(SQHOI_TRAINED_INT16_LINEARS "hand_mlp.fc3,theta_raw" CACHE STRING
+# theta_raw likewise mixes exponents, sizes, angles and translations. The geometric
+# decoder's branch outputs (attention out_proj, FFN fc2) join its int16 stream (up
+# to 4e4) in int16 too: float-vs-int8 object Chamfer 19.5 -> 10.6 mm on S0.
+set(trained_int16_linears hand_mlp.fc3 theta_raw)
+foreach(layer 0 1)
+  foreach(linear self_attn.out_proj cross_attn.out_proj ffn.fc2)
+    list(APPEND trained_int16_linears geo_decoder.layers.${layer}.${linear})
+  endforeach()
+endforeach()
+string(REPLACE ";" "," trained_int16_linears "${trained_int16_linears}")
+set(SQHOI_TRAINED_INT16_LINEARS "${trained_int16_linears}" CACHE STRING
     "sqhoi-codegen --int16-linears of the trained edge package")
 set(SQHOI_TRAINED_CALIBRATION_PER_ACTION 1 CACHE STRING "Calibration clips per action of the trained edge package")
 if(SQHOI_DESKTOP)

@@ -30,7 +30,9 @@ from sqhoi.superquadric import decode_theta  # noqa: E402
 from sqhoi.transformer import sine_pe  # noqa: E402
 
 HEADS = ("action", "verb", "noun")
-INT16_LINEARS = ("hand_mlp.fc3", "theta_raw")  # the package's --int16-linears
+# The package's --int16-linears (models/CMakeLists.txt): the heads, and the geometric decoder's branch outputs.
+INT16_LINEARS = ("hand_mlp.fc3", "theta_raw") + tuple(
+    f"geo_decoder.layers.{i}.{n}" for i in range(2) for n in ("self_attn.out_proj", "cross_attn.out_proj", "ffn.fc2"))
 
 
 def fold(conv, bn):
@@ -255,7 +257,7 @@ def int16_accumulator_bounds(model):
 
 
 def package_bits(name):
-    """The committed package: int16 residual streams and int16 heads of INT16_LINEARS, else int8."""
+    """The committed package: int16 residual streams and the int16 Linears of INT16_LINEARS, else int8."""
     return 16 if name.startswith("stream:") or name in INT16_LINEARS else 8
 
 
