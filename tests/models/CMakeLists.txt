@@ -15,10 +15,11 @@ if(TARGET sqhoi_model_edge_trained)
   target_compile_definitions(test_task_tools PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Task-level parity of the trained package (split token rows, int16 residual streams, int16
   # hand head, theta_raw and geo decoder branch outputs) on the whole S0 test split (288 clips,
-  # rendered in memory; docs/parity.md), with issue 8's action and MEPE targets: measured action drop 0.35 points
-  # (<= 0.5), MEPE +0.09 mm (<= 0.5), theta error <= 0.133, joints 2.5 mm. Issue 8's
-  # agreement target (>= 99%) is not met (action 98.3%, verb 99.0%, noun 98.3%): the bound
-  # here, 0.975 (at most 7 of 288 flips per head), guards against regressions only.
+  # rendered in memory; docs/parity.md), with issue 8's action and MEPE targets: measured
+  # action drop 0.35 points (<= 0.5), MEPE +0.09 mm (<= 0.5), theta error <= 0.133, joints
+  # 2.5 mm. Issue 8's agreement target (>= 99%) is not met (action 98.3%, verb 99.0%, noun
+  # 98.3%): the bound here, 0.975 (at most 7 of 288 flips per head), guards against
+  # regressions only.
   add_test(NAME parity_edge_trained COMMAND sqhoi-parity --model edge_trained --synth-test 288
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
            --max-mepe-increase-mm 0.5 --max-action-top1-drop 0.5 --min-top1-agreement 0.975
