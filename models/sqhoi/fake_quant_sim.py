@@ -185,9 +185,10 @@ class Temporal:
             q = self.q("stream:" + n + ".out", q + self.ffn(n + ".ffn", layer.ffn, h, s3))
         return self.q(name + ".out", dec.norm(q))
 
-    def mlp(self, name, mlp, x):
+    def mlp(self, name, mlp, x, out_name):
+        """fc1 -> ReLU -> fc2 -> ReLU -> fc3; fc3's output is the plan tensor out_name."""
         x = torch.relu(self.linear(name + ".fc1", mlp.fc1, x))
-        return torch.relu(self.linear(name + ".fc2", mlp.fc2, x)), mlp.fc3
+        return self.linear(out_name, mlp.fc3, torch.relu(self.linear(name + ".fc2", mlp.fc2, x)))
 
     def __call__(self, features, valid):
         m = self.m
@@ -206,14 +207,13 @@ class Temporal:
         theta = self.q("theta", decode_theta(theta_raw))
         hand = self.encoder("hand_encoder", m.hand_encoder, t_geo, torch.ones(B, m.N, dtype=torch.bool))
         t_verb, x_geo = hand[:, 0], hand[:, 1:]
-        h, fc3 = self.mlp("hand_mlp", m.hand_mlp, x_geo)
-        params = self.linear("hand_mlp.fc3", fc3, h).reshape(B, T, 2, HAND_PARAMS)
+        params = self.mlp("hand_mlp", m.hand_mlp, x_geo, "hand_mlp.fc3").reshape(B, T, 2, HAND_PARAMS)
         inter = self.decoder("inter_decoder", m.inter_decoder, x_geo, x_app, present[:, None, :].expand(B, m.N, T))
-        a, fc3 = self.mlp("action_mlp", m.action_mlp, self.q("inter_mean", inter.mean(1)))
+        action = self.mlp("action_mlp", m.action_mlp, self.q("inter_mean", inter.mean(1)), "action_logits")
         return {"theta_raw": theta_raw, "theta": theta, "hand_params": params,
                 "noun_logits": self.linear("noun_logits", m.noun_head, torch.cat([theta, t_img], -1)),
                 "verb_logits": self.linear("verb_logits", m.verb_head, torch.cat([t_verb, t_img], -1)),
-                "action_logits": self.linear("action_logits", fc3, a)}
+                "action_logits": action}
 
 
 def smoothing_scales(model, features, valid, alpha=0.5):
