@@ -98,12 +98,49 @@ ConvFn ConvFor(KernelVariant v) {
   }
 }
 
-void SetResidual(const Conv2dResidual* residual, const ref::ActivationRange& act, simd::ConvJob& job) {
+// The variant that reads an int16 input (16x8), or nullptr: the reference.
+ConvFn Int16InputConvFor(KernelVariant v) {
+  switch (v) {
+#if defined(SQHOI_X86_KERNELS)
+    case KernelVariant::kAvx2: return simd::Conv2dInt16Avx2;
+    case KernelVariant::kAvx512Vnni: return simd::Conv2dInt16Avx512Vnni;
+#endif
+    default: return nullptr;
+  }
+}
+
+template <typename T>
+ConvFn ConvForInput(KernelVariant v) {
+  return sizeof(T) == 1 ? ConvFor(v) : Int16InputConvFor(v);
+}
+
+template <typename T>
+void SetResidual(const ref::Conv2dResidualT<T>* residual, const ref::ActivationRange& act, simd::ConvJob& job) {
   if (residual == nullptr) return;
   const ref::AddQuant& q = residual->quant;
-  job.residual = {residual->input.data, q.input1_zero_point, q.input2_zero_point, q.output_zero_point,
+  job.residual = {nullptr, q.input1_zero_point, q.input2_zero_point, q.output_zero_point,
                   q.left_shift, q.input1.multiplier, q.input1.shift, q.input2.multiplier, q.input2.shift,
                   q.output.multiplier, q.output.shift, act.min, act.max};
+  if constexpr (sizeof(T) == 1)
+    job.residual.input = residual->input.data;
+  else
+    job.residual.input16 = residual->input.data;
+}
+
+template <typename T>
+void SetInput(const T* input, simd::ConvJob& job) {
+  if constexpr (sizeof(T) == 1)
+    job.input = input;
+  else
+    job.input16 = input;
+}
+
+template <typename T>
+void SetOutput(T* output, simd::ConvJob& job) {
+  if constexpr (sizeof(T) == 1)
+    job.output = output;
+  else
+    job.output16 = output;
 }
 
 // Output pixels split into at most `threads` contiguous ranges of whole
@@ -135,11 +172,12 @@ void RunOverPixels(const ParallelFor* parallel, int64_t pixels, int64_t granule,
   RunTasks(parallel, static_cast<int32_t>((pixels + t.per_task - 1) / t.per_task), RunPixelTask, &t);
 }
 
-simd::ConvJob MakeConvJob(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+template <typename TIn, typename TOut>
+simd::ConvJob MakeConvJob(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
                           TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-                          const Conv2dResidual* residual, TensorView<int8_t> output) {
+                          const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {
   simd::ConvJob job;
-  job.input = input.data;
+  SetInput(input.data, job);
   job.batches = input.shape[0], job.in_h = input.shape[1], job.in_w = input.shape[2], job.in_c = input.shape[3];
   job.filter = filter.data;
   job.k_h = filter.shape[1], job.k_w = filter.shape[2], job.out_c = filter.shape[0];
@@ -150,10 +188,10 @@ simd::ConvJob MakeConvJob(const Conv2dParams& params, const Conv2dQuant& quant, 
   job.input_zero_point = quant.input_zero_point, job.output_zero_point = quant.output_zero_point;
   job.requant = &quant.output_requant[0].multiplier;
   job.pad_values = quant.pad_values;
-  const ref::ActivationRange conv_range = residual != nullptr ? ref::FullRange<int8_t>() : params.activation;
+  const ref::ActivationRange conv_range = residual != nullptr ? ref::FullRange<TOut>() : params.activation;
   job.min = conv_range.min, job.max = conv_range.max;
   SetResidual(residual, params.activation, job);
-  job.output = output.data;
+  SetOutput(output.data, job);
   return job;
 }
 
@@ -195,10 +233,13 @@ Status SetKernelVariant(KernelVariant variant) {
 
 void ResetKernelVariant() { g_active.store(-1, std::memory_order_relaxed); }
 
-Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
-              TensorView<int8_t> output, const ParallelFor* parallel) {
-  const ConvFn fn = ConvFor(ActiveKernelVariant());
+namespace {
+
+template <typename TIn, typename TOut>
+Status Conv2dOn(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
+                TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output, const ParallelFor* parallel) {
+  const ConvFn fn = ConvForInput<TIn>(ActiveKernelVariant());
   const int64_t depth = int64_t{filter.shape[1]} * filter.shape[2] * filter.shape[3];
   if (fn == nullptr || filter.shape.rank != 4 || depth > simd::kMaxDepth)
     return ref::Conv2d(params, quant, input, filter, bias, residual, output);
@@ -210,20 +251,43 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
   return Status::Ok();
 }
 
+}  // namespace
+
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
+              TensorView<int8_t> output, const ParallelFor* parallel) {
+  return Conv2dOn(params, quant, input, filter, bias, residual, output, parallel);
+}
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual16* residual,
+              TensorView<int16_t> output, const ParallelFor* parallel) {
+  return Conv2dOn(params, quant, input, filter, bias, residual, output, parallel);
+}
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual16* residual,
+              TensorView<int16_t> output, const ParallelFor* parallel) {
+  return Conv2dOn(params, quant, input, filter, bias, residual, output, parallel);
+}
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
+              TensorView<int8_t> output, const ParallelFor* parallel) {
+  return Conv2dOn(params, quant, input, filter, bias, residual, output, parallel);
+}
+
 namespace {
 
 // Both output types: a 1x1 convolution over a [1][1][M][K] input on the active
 // SIMD variant, or the reference.
-template <typename TOut>
+template <typename TIn, typename TOut>
 Status FullyConnectedOn(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                        const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                        const TensorView<const TIn>& input, const TensorView<const int8_t>& weights,
                         const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
-  const ConvFn fn = ConvFor(ActiveKernelVariant());
+  const ConvFn fn = ConvForInput<TIn>(ActiveKernelVariant());
   if (fn == nullptr || input.shape.rank != 2 || input.shape[1] > simd::kMaxDepth)
     return ref::FullyConnected(params, quant, input, weights, bias, output);
   SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights, bias, output));
   simd::ConvJob job;
-  job.input = input.data;
+  SetInput(input.data, job);
   job.in_w = input.shape[0], job.in_c = input.shape[1];
   job.filter = weights.data;
   job.out_c = weights.shape[0];
@@ -232,10 +296,7 @@ Status FullyConnectedOn(const FullyConnectedParams& params, const FullyConnected
   job.input_zero_point = quant.input_zero_point, job.output_zero_point = quant.output_zero_point;
   job.requant = &quant.output_requant[0].multiplier;
   job.min = params.activation.min, job.max = params.activation.max;
-  if constexpr (sizeof(TOut) == 1)
-    job.output = output.data;
-  else
-    job.output16 = output.data;
+  SetOutput(output.data, job);
   fn(job, 0, input.shape[0]);
   return Status::Ok();
 }
@@ -251,6 +312,18 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int16_t> output) {
+  return FullyConnectedOn(params, quant, input, weights, bias, output);
+}
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output) {
+  return FullyConnectedOn(params, quant, input, weights, bias, output);
+}
+
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
   return FullyConnectedOn(params, quant, input, weights, bias, output);
 }
 
@@ -364,6 +437,37 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
   (void)packed_path;
 #endif
   return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
+}
+
+namespace {
+
+// 16x8 convolutions have no packed layout yet: the unpacked variants on the original filter.
+template <typename TIn, typename TOut>
+Status Conv2dPackedUnpacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
+                            const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
+                            TensorView<TOut> output, const ParallelFor* parallel) {
+  if (quant.input_zero_point != filter.input_zero_point)
+    return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
+                         filter.input_zero_point, quant.input_zero_point);
+  return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
+}
+
+}  // namespace
+
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
+                    const ParallelFor* parallel) {
+  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
+}
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
+                    const ParallelFor* parallel) {
+  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
+}
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel) {
+  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
 }
 
 Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,

@@ -10,7 +10,7 @@
 // constant-initialized atomic; SetKernelVariant overrides it (tests, bench).
 //
 // Conv2d and FullyConnected have SIMD variants for K = K_h*K_w*C_in <= 4608
-// (larger depths run the scalar reference); Conv2dPacked (filters packed
+// (larger depths run the scalar reference), int8 or int16 (16x8) inputs; Conv2dPacked (filters packed
 // ahead of time, AVX-512 VNNI) is the fast conv path. The attention matmuls,
 // softmax, LayerNorm, int8 Add and AddMixed have AVX-512 variants (active with
 // kAvx512Vnni); pooling forwards to ref. Stack: conv ~45 KiB, packed conv ~106 KiB,
@@ -55,6 +55,7 @@ void ResetKernelVariant();
 using ref::Conv2dParams;
 using ref::Conv2dQuant;
 using ref::Conv2dResidual;
+using ref::Conv2dResidual16;
 using ref::FullyConnectedParams;
 using ref::FullyConnectedQuant;
 using ref::MatMulQuant;
@@ -66,6 +67,18 @@ using ref::MatrixSlices;
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
               TensorView<int8_t> output, const ParallelFor* parallel = nullptr);
+// 16x8 (ref::Conv2d's int16 overloads): an int16 input runs the int16-input
+// variants (AVX-512 VNNI vpdpwssd, AVX2 vpmaddwd; NEON: the reference); an
+// int8 input with an int16 output runs the int8 variants.
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual16* residual,
+              TensorView<int16_t> output, const ParallelFor* parallel = nullptr);
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual16* residual,
+              TensorView<int16_t> output, const ParallelFor* parallel = nullptr);
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
+              TensorView<int8_t> output, const ParallelFor* parallel = nullptr);
 
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
@@ -75,6 +88,13 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int16_t> output);
+// int16 input (16x8): the int16-input variants, as Conv2d.
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output);
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int8_t> output);
 
 // ---- Packed convolution filters --------------------------------------------
 // A Conv2d filter laid out ahead of time for one variant's microkernel, with
@@ -107,6 +127,16 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
 // ref::Conv2d either way. quant.input_zero_point must be the packed one.
 // `parallel` (optional) splits the output pixels into tasks.
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel = nullptr);
+// The 16x8 forms have no packed layout yet: Conv2d on the original filter.
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
+                    const ParallelFor* parallel = nullptr);
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
+                    const ParallelFor* parallel = nullptr);
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel = nullptr);
 
@@ -166,7 +196,20 @@ inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int
   return ref::MaxPool2d(params, input, output);
 }
 
+inline Status MaxPool2d(const ref::MaxPool2dParams& params, TensorView<const int16_t> input,
+                        TensorView<int16_t> output) {
+  return ref::MaxPool2d(params, input, output);
+}
+
 inline Status GlobalAveragePool(const ref::MeanQuant& quant, TensorView<const int8_t> input,
+                                TensorView<int8_t> output) {
+  return ref::GlobalAveragePool(quant, input, output);
+}
+inline Status GlobalAveragePool(const ref::MeanQuant& quant, TensorView<const int16_t> input,
+                                TensorView<int16_t> output) {
+  return ref::GlobalAveragePool(quant, input, output);
+}
+inline Status GlobalAveragePool(const ref::MeanQuant& quant, TensorView<const int16_t> input,
                                 TensorView<int8_t> output) {
   return ref::GlobalAveragePool(quant, input, output);
 }

@@ -59,7 +59,7 @@ struct NeonDot {
   }
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
-                       const int8_t* residual, int8_t* out, int16_t* out16) {
+                       const int8_t* residual, const int16_t* residual16, int8_t* out, int16_t* out16) {
     const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 4) {
       const int32_t n = cb - c < 4 ? cb - c : 4;
@@ -67,9 +67,9 @@ struct NeonDot {
       x = MultiplyByQuantizedMultiplier4(x, vld1q_s32(blk.multiplier + c), vld1q_s32(blk.left_shift + c),
                                          vnegq_s32(vld1q_s32(blk.right_shift + c)));
       x = ClampAddZeroPoint4(x, j.output_zero_point, j.min, j.max);
-      if (residual != nullptr) {
+      if (residual != nullptr || residual16 != nullptr) {
         int32_t res[4] = {};
-        for (int32_t i = 0; i < n; ++i) res[i] = residual[c + i];
+        for (int32_t i = 0; i < n; ++i) res[i] = residual != nullptr ? residual[c + i] : residual16[c + i];
         const int32x4_t ls = vdupq_n_s32(ra.left_shift);
         const int32x4_t a = vshlq_s32(vsubq_s32(x, vdupq_n_s32(ra.input1_zero_point)), ls);
         const int32x4_t b = vshlq_s32(vsubq_s32(vld1q_s32(res), vdupq_n_s32(ra.input2_zero_point)), ls);

@@ -18,6 +18,16 @@
 // The largest model shape, 3x3x512 (K = 4608), gives 150,405,120 < 2^31 - 1;
 // the kernel checks K * MaxAbsOffset(zp_in) * 128 + max|bias| <= INT32_MAX on
 // every call and returns kUnsupported otherwise.
+//
+// 16x8 (int16 activations, int8 weights; TFLite's int16x8 mode): the input
+// and/or the output may be int16, symmetric (an int16 input must have zero
+// point 0 and pads with 0; pad_values is int8-input only), the same
+// arithmetic with the output type's clamp; a fused residual has the output's
+// type (int16: AddQuant with left_shift 15, zero points 0). With an int16
+// input the depth-wide bound (K * 32768 * 128) would stop at K = 511, so the
+// bound is checked per output channel on the actual weights:
+// 32768 * sum_k |w[c][k]| + |bias[c]| <= INT32_MAX (the model's largest
+// sum |w| is about 57,000 of the 65,535 this allows).
 #pragma once
 
 #include <cstdint>
@@ -46,21 +56,45 @@ struct Conv2dQuant {
 
 // Optional fused residual: out = ADD(conv result, residual) with TFLite ADD
 // semantics; quant.input1_zero_point must equal Conv2dQuant::output_zero_point.
-struct Conv2dResidual {
-  TensorView<const int8_t> input;  // same shape as the output
-  AddQuant quant;                  // left_shift 20
+template <typename T>
+struct Conv2dResidualT {
+  TensorView<const T> input;  // same shape as the output
+  AddQuant quant;             // left_shift 20 (int8) or 15 (int16)
 };
+using Conv2dResidual = Conv2dResidualT<int8_t>;
+using Conv2dResidual16 = Conv2dResidualT<int16_t>;
 
 // The reference needs no scratch; SIMD variants report their own need.
 constexpr int64_t Conv2dScratchBytes(const Shape& /*input*/, const Shape& /*filter*/) { return 0; }
 
 // Every shape, quantization and accumulator-bound check of Conv2d, without
 // computing: the one validation all variants (kernels/dispatch.hpp) share.
+// Overloads per (input, output) type: int8 -> int8, and the 16x8 forms
+// int8 -> int16 (a first layer reading an int8 image), int16 -> int16 and
+// int16 -> int8.
 Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                      const Conv2dResidual* residual, TensorView<int8_t> output);
+Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                      const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                      const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
                       TensorView<const int8_t> filter, TensorView<const int32_t> bias,
                       const Conv2dResidual* residual, TensorView<int8_t> output);
 
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual* residual, TensorView<int8_t> output);
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
+              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias,
               const Conv2dResidual* residual, TensorView<int8_t> output);
 

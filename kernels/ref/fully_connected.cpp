@@ -3,9 +3,9 @@
 namespace sqhoi::ref {
 namespace {
 
-template <typename TOut>
+template <typename TIn, typename TOut>
 Status ValidateFullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                               const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                               const TensorView<const TIn>& input, const TensorView<const int8_t>& weights,
                                const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
   if (input.shape.rank != 2 || weights.shape.rank != 2 || output.shape.rank != 2)
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: input [M][K], weights [N][K], output [M][N] must be rank 2");
@@ -19,7 +19,13 @@ Status ValidateFullyConnectedT(const FullyConnectedParams& params, const FullyCo
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: output shape must be [M][N]", int64_t{m} * n, output.size());
   if (bias.data != nullptr && !(bias.shape == MakeShape(n)))
     return Status::Error(StatusCode::kInvalidArgument, "fully connected: bias shape must be [N]", n, bias.shape[0]);
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(quant.input_zero_point, "fully connected: input zero point outside int8"));
+  if constexpr (sizeof(TIn) == 2) {
+    if (quant.input_zero_point != 0)
+      return Status::Error(StatusCode::kInvalidArgument, "fully connected: int16 input zero point must be 0", 0,
+                           quant.input_zero_point);
+  } else {
+    SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(quant.input_zero_point, "fully connected: input zero point outside int8"));
+  }
   SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TOut>(quant.output_zero_point, "fully connected: output zero point outside the output type"));
   SQHOI_RETURN_IF_ERROR(CheckActivation<TOut>(params.activation, "fully connected: activation range outside the output type"));
   if (quant.output_requant == nullptr)
@@ -32,21 +38,27 @@ Status ValidateFullyConnectedT(const FullyConnectedParams& params, const FullyCo
       max_bias = b > max_bias ? b : max_bias;
     }
   }
-  const int64_t bound = int64_t{k} * MaxAbsOffset<int8_t>(quant.input_zero_point) * 128 + max_bias;
-  if (bound > kAccumulatorMax)
-    return Status::Error(StatusCode::kUnsupported, "fully connected: accumulator bound exceeds int32 (depth or bias too large)",
-                         kAccumulatorMax, bound);
-  return Status::Ok();
+  if constexpr (sizeof(TIn) == 2) {
+    return CheckInt16InputBound(weights.data, n, k, bias.data,
+                                "fully connected: int16-input accumulator bound of an output channel exceeds int32 "
+                                "(32768 * sum|w| + |bias|; found = the channel)");
+  } else {
+    const int64_t bound = int64_t{k} * MaxAbsOffset<int8_t>(quant.input_zero_point) * 128 + max_bias;
+    if (bound > kAccumulatorMax)
+      return Status::Error(StatusCode::kUnsupported, "fully connected: accumulator bound exceeds int32 (depth or bias too large)",
+                           kAccumulatorMax, bound);
+    return Status::Ok();
+  }
 }
 
-template <typename TOut>
+template <typename TIn, typename TOut>
 Status FullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                       const TensorView<const int8_t>& input, const TensorView<const int8_t>& weights,
+                       const TensorView<const TIn>& input, const TensorView<const int8_t>& weights,
                        const TensorView<const int32_t>& bias, const TensorView<TOut>& output) {
-  SQHOI_RETURN_IF_ERROR(ValidateFullyConnectedT<TOut>(params, quant, input, weights, bias, output));
+  SQHOI_RETURN_IF_ERROR((ValidateFullyConnectedT<TIn, TOut>(params, quant, input, weights, bias, output)));
   const int32_t m = input.shape[0], k = input.shape[1], n = weights.shape[0];
   for (int32_t i = 0; i < m; ++i) {
-    const int8_t* x = input.data + int64_t{i} * k;
+    const TIn* x = input.data + int64_t{i} * k;
     for (int32_t j = 0; j < n; ++j) {
       const int8_t* w = weights.data + int64_t{j} * k;
       int32_t acc = bias.data != nullptr ? bias.data[j] : 0;
@@ -61,28 +73,22 @@ Status FullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQ
 
 }  // namespace
 
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int8_t> output) {
-  return ValidateFullyConnectedT<int8_t>(params, quant, input, weights, bias, output);
-}
+#define SQHOI_FULLY_CONNECTED_OVERLOADS(TIn, TOut)                                                                 \
+  Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,              \
+                                TensorView<const TIn> input, TensorView<const int8_t> weights,                     \
+                                TensorView<const int32_t> bias, TensorView<TOut> output) {                         \
+    return ValidateFullyConnectedT<TIn, TOut>(params, quant, input, weights, bias, output);                        \
+  }                                                                                                                \
+  Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,                      \
+                        TensorView<const TIn> input, TensorView<const int8_t> weights, TensorView<const int32_t> bias, \
+                        TensorView<TOut> output) {                                                                 \
+    return FullyConnectedT<TIn, TOut>(params, quant, input, weights, bias, output);                                \
+  }
 
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int16_t> output) {
-  return ValidateFullyConnectedT<int16_t>(params, quant, input, weights, bias, output);
-}
-
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int8_t> output) {
-  return FullyConnectedT<int8_t>(params, quant, input, weights, bias, output);
-}
-
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int16_t> output) {
-  return FullyConnectedT<int16_t>(params, quant, input, weights, bias, output);
-}
+SQHOI_FULLY_CONNECTED_OVERLOADS(int8_t, int8_t)
+SQHOI_FULLY_CONNECTED_OVERLOADS(int8_t, int16_t)
+SQHOI_FULLY_CONNECTED_OVERLOADS(int16_t, int16_t)
+SQHOI_FULLY_CONNECTED_OVERLOADS(int16_t, int8_t)
+#undef SQHOI_FULLY_CONNECTED_OVERLOADS
 
 }  // namespace sqhoi::ref

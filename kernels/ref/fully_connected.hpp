@@ -15,6 +15,10 @@
 // Accumulator bound: |acc| <= K * 255 * 128 + max|bias|; the FFN's
 // K = 2048 gives 66,846,720 and the superquadric head's K = 4096 gives
 // 133,693,440, both far below 2^31 - 1; checked on every call.
+//
+// 16x8: the input may be int16 (symmetric, zero point 0); the bound is then
+// checked per output channel on the actual weights (CheckInt16InputBound in
+// kernels/ref/params.hpp), as for Conv2d.
 #pragma once
 
 #include <cstdint>
@@ -47,6 +51,12 @@ Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyCon
 Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                               TensorView<const int8_t> input, TensorView<const int8_t> weights,
                               TensorView<const int32_t> bias, TensorView<int16_t> output);
+Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                              TensorView<const int32_t> bias, TensorView<int16_t> output);
+Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                              TensorView<const int32_t> bias, TensorView<int8_t> output);
 
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
@@ -54,5 +64,11 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
 Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t> weights,
                       TensorView<const int32_t> bias, TensorView<int16_t> output);
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int16_t> output);
+Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
+                      TensorView<const int32_t> bias, TensorView<int8_t> output);
 
 }  // namespace sqhoi::ref

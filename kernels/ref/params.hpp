@@ -41,6 +41,29 @@ constexpr int64_t MaxAbsOffset(int32_t zero_point) {
 
 inline constexpr int64_t kAccumulatorMax = std::numeric_limits<int32_t>::max();
 
+// The 16x8 accumulator bound of one output channel (Conv2d and
+// FullyConnected with an int16 input, zero point 0):
+// 32768 * sum_k |w[k]| + |bias|, to be <= kAccumulatorMax. The depth-wide
+// bound K * 32768 * 128 would stop at K = 511; the actual weights allow
+// every layer of the model (largest sum |w| about 57,000 of 65,535).
+inline constexpr int64_t kInt16InputMaxAbs = 32768;
+constexpr int64_t Int16InputAccumulatorBound(const int8_t* weights, int64_t depth, int32_t bias) {
+  int64_t sum = 0;
+  for (int64_t k = 0; k < depth; ++k) sum += weights[k] < 0 ? -int64_t{weights[k]} : int64_t{weights[k]};
+  return sum * kInt16InputMaxAbs + (bias < 0 ? -int64_t{bias} : int64_t{bias});
+}
+
+// kUnsupported naming the first channel whose bound exceeds int32 (found =
+// the channel, expected = kAccumulatorMax); weights [channels][depth].
+inline Status CheckInt16InputBound(const int8_t* weights, int32_t channels, int64_t depth, const int32_t* bias,
+                                   const char* message) {
+  for (int32_t c = 0; c < channels; ++c)
+    if (Int16InputAccumulatorBound(weights + int64_t{c} * depth, depth, bias != nullptr ? bias[c] : 0) >
+        std::numeric_limits<int32_t>::max())
+      return Status::Error(StatusCode::kUnsupported, message, std::numeric_limits<int32_t>::max(), c);
+  return Status::Ok();
+}
+
 // Shift range MultiplyByQuantizedMultiplier accepts; multiplier must be >= 0.
 constexpr Status CheckRequantizer(const Requantizer& r, const char* message) {
   if (r.multiplier < 0) return Status::Error(StatusCode::kInvalidArgument, message, 0, r.multiplier);

@@ -3,8 +3,10 @@
 #include <limits>
 
 namespace sqhoi::ref {
+namespace {
 
-Status MaxPool2d(const MaxPool2dParams& p, TensorView<const int8_t> input, TensorView<int8_t> output) {
+template <typename T>
+Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
   if (input.shape.rank != 4 || output.shape.rank != 4)
     return Status::Error(StatusCode::kInvalidArgument, "max pool: input and output must be rank 4 (NHWC)", 4,
                          input.shape.rank != 4 ? input.shape.rank : output.shape.rank);
@@ -16,7 +18,7 @@ Status MaxPool2d(const MaxPool2dParams& p, TensorView<const int8_t> input, Tenso
   if (pad.top < 0 || pad.left < 0 || pad.bottom < 0 || pad.right < 0 || pad.top >= p.filter_h ||
       pad.bottom >= p.filter_h || pad.left >= p.filter_w || pad.right >= p.filter_w)
     return Status::Error(StatusCode::kInvalidArgument, "max pool: padding must be in [0, filter size)");
-  SQHOI_RETURN_IF_ERROR(CheckActivation<int8_t>(p.activation, "max pool: activation range outside int8"));
+  SQHOI_RETURN_IF_ERROR(CheckActivation<T>(p.activation, "max pool: activation range outside the tensor type"));
   const int32_t batches = input.shape[0], in_h = input.shape[1], in_w = input.shape[2], ch = input.shape[3];
   if (batches < 1 || in_h < 1 || in_w < 1 || ch < 1)
     return Status::Error(StatusCode::kInvalidArgument, "max pool: an input dimension is < 1");
@@ -37,14 +39,14 @@ Status MaxPool2d(const MaxPool2dParams& p, TensorView<const int8_t> input, Tenso
         const int32_t y_lo = iy0 < 0 ? 0 : iy0, y_hi = iy0 + p.filter_h < in_h ? iy0 + p.filter_h : in_h;
         const int32_t x_lo = ix0 < 0 ? 0 : ix0, x_hi = ix0 + p.filter_w < in_w ? ix0 + p.filter_w : in_w;
         for (int32_t c = 0; c < ch; ++c) {
-          int32_t m = std::numeric_limits<int8_t>::min();
+          int32_t m = std::numeric_limits<T>::min();
           for (int32_t iy = y_lo; iy < y_hi; ++iy)
             for (int32_t ix = x_lo; ix < x_hi; ++ix) {
               const int32_t v = input.data[((int64_t{b} * in_h + iy) * in_w + ix) * ch + c];
               m = v > m ? v : m;
             }
           m = Clamp(m, p.activation.min, p.activation.max);
-          output.data[((int64_t{b} * out_h + oy) * out_w + ox) * ch + c] = static_cast<int8_t>(m);
+          output.data[((int64_t{b} * out_h + oy) * out_w + ox) * ch + c] = static_cast<T>(m);
         }
       }
     }
@@ -52,7 +54,8 @@ Status MaxPool2d(const MaxPool2dParams& p, TensorView<const int8_t> input, Tenso
   return Status::Ok();
 }
 
-Status GlobalAveragePool(const MeanQuant& q, TensorView<const int8_t> input, TensorView<int8_t> output) {
+template <typename TIn, typename TOut>
+Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, TensorView<TOut> output) {
   if (input.shape.rank != 4)
     return Status::Error(StatusCode::kInvalidArgument, "global average pool: input rank (NHWC)", 4, input.shape.rank);
   if (input.data == nullptr || output.data == nullptr)
@@ -65,13 +68,13 @@ Status GlobalAveragePool(const MeanQuant& q, TensorView<const int8_t> input, Ten
   if (!rank2 && !rank4)
     return Status::Error(StatusCode::kInvalidArgument, "global average pool: output must be [N][C] or [N][1][1][C]",
                          int64_t{batches} * ch, output.size());
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(q.input_zero_point, "global average pool: input zero point outside int8"));
-  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<int8_t>(q.output_zero_point, "global average pool: output zero point outside int8"));
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TIn>(q.input_zero_point, "global average pool: input zero point outside the input type"));
+  SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TOut>(q.output_zero_point, "global average pool: output zero point outside the output type"));
   SQHOI_RETURN_IF_ERROR(CheckRequantizer(q.scale, "global average pool: scale requantizer out of range"));
   const int64_t count = int64_t{h} * w;
-  if (count * MaxAbsOffset<int8_t>(q.input_zero_point) > kAccumulatorMax)
+  if (count * MaxAbsOffset<TIn>(q.input_zero_point) > kAccumulatorMax)
     return Status::Error(StatusCode::kUnsupported, "global average pool: H*W too large for the int32 sum", kAccumulatorMax,
-                         count * MaxAbsOffset<int8_t>(q.input_zero_point));
+                         count * MaxAbsOffset<TIn>(q.input_zero_point));
   const int32_t n = static_cast<int32_t>(count);
 
   for (int32_t b = 0; b < batches; ++b) {
@@ -82,10 +85,29 @@ Status GlobalAveragePool(const MeanQuant& q, TensorView<const int8_t> input, Ten
       // TFLite's rounding division: ties away from zero (n/2 added before truncation).
       acc = acc > 0 ? static_cast<int32_t>((int64_t{acc} + n / 2) / n) : static_cast<int32_t>((int64_t{acc} - n / 2) / n);
       const int64_t y = int64_t{acc} + q.output_zero_point;
-      output.data[int64_t{b} * ch + c] = static_cast<int8_t>(y < -128 ? -128 : (y > 127 ? 127 : y));
+      constexpr int64_t lo = std::numeric_limits<TOut>::min(), hi = std::numeric_limits<TOut>::max();
+      output.data[int64_t{b} * ch + c] = static_cast<TOut>(y < lo ? lo : (y > hi ? hi : y));
     }
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int8_t> input, TensorView<int8_t> output) {
+  return MaxPool2dT(params, input, output);
+}
+Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int16_t> input, TensorView<int16_t> output) {
+  return MaxPool2dT(params, input, output);
+}
+Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int8_t> input, TensorView<int8_t> output) {
+  return GlobalAveragePoolT(quant, input, output);
+}
+Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input, TensorView<int16_t> output) {
+  return GlobalAveragePoolT(quant, input, output);
+}
+Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input, TensorView<int8_t> output) {
+  return GlobalAveragePoolT(quant, input, output);
 }
 
 }  // namespace sqhoi::ref

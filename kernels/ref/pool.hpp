@@ -11,6 +11,10 @@
 //   acc = round_half_away_from_zero(acc / (H * W))    (TFLite's +-n/2 then /)
 //   out = clamp(acc + zp_out, -128, 127)
 // input [N][H][W][C] -> output [N][C] (rank 2) or [N][1][1][C] (rank 4).
+//
+// 16x8: both also take int16 tensors (MaxPool2d int16 -> int16;
+// GlobalAveragePool int16 -> int16 or int8, |acc| <= H * W * 65535), the
+// same arithmetic with the type's clamp.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +37,8 @@ struct MaxPool2dParams {
 
 Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int8_t> input,
                  TensorView<int8_t> output);
+Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int16_t> input,
+                 TensorView<int16_t> output);
 
 struct MeanQuant {
   int32_t input_zero_point = 0;
@@ -41,6 +47,10 @@ struct MeanQuant {
 };
 
 Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int8_t> input,
+                         TensorView<int8_t> output);
+Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input,
+                         TensorView<int16_t> output);
+Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input,
                          TensorView<int8_t> output);
 
 }  // namespace sqhoi::ref

@@ -12,8 +12,10 @@
 //   2. S[p][c] = sum_k row_p[k] * w_c[k] with Isa::Tile4x4;
 //   3. acc = S + bias[c] - Isa::CorrectionFactor(zp_in) * sum_k w_c[k]
 //      (exact: the encoded row differs from x - zp_in by that constant);
-//   4. Isa::Epilogue requantizes, clamps, optionally adds the residual, and
-//      stores int8 (out) or int16 (out16, the job's output16).
+//   4. Isa::Epilogue requantizes, clamps, optionally adds the residual (int8
+//      or int16), and stores int8 (out) or int16 (out16, the job's output16).
+// RunConv<Isa, int16_t> reads the job's int16 input (16x8) and needs an
+// Isa::Encode(int16_t) overload; only int16-element ISAs have one.
 #pragma once
 
 #include <cstdint>
@@ -55,9 +57,10 @@ void PrepareBlock(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, Chann
   }
 }
 
-// Writes pixel p's encoded window (K elements) to dst.
-template <class Isa>
-void GatherWindow(const ConvJob& j, int64_t p, const typename Isa::Elem* pad_pixel, typename Isa::Elem* dst) {
+// Writes pixel p's encoded window (K elements) of `input` to dst.
+template <class Isa, typename TSrc>
+void GatherWindow(const ConvJob& j, const TSrc* input, int64_t p, const typename Isa::Elem* pad_pixel,
+                  typename Isa::Elem* dst) {
   const int32_t ox = static_cast<int32_t>(p % j.out_w);
   const int64_t t = p / j.out_w;
   const int32_t oy = static_cast<int32_t>(t % j.out_h);
@@ -71,9 +74,9 @@ void GatherWindow(const ConvJob& j, int64_t p, const typename Isa::Elem* pad_pix
       for (int32_t kx = 0; kx < j.k_w; ++kx) std::memcpy(d + int64_t{kx} * c, pad_pixel, sizeof(*d) * c);
       continue;
     }
-    const int8_t* src = j.input + ((b * j.in_h + iy) * j.in_w) * c;
+    const TSrc* src = input + ((b * j.in_h + iy) * j.in_w) * c;
     if (ix0 >= 0 && ix0 + j.k_w <= j.in_w) {  // whole window row inside: one run
-      const int8_t* s = src + int64_t{ix0} * c;
+      const TSrc* s = src + int64_t{ix0} * c;
       for (int32_t i = 0; i < row; ++i) d[i] = Isa::Encode(s[i], zp);
       continue;
     }
@@ -83,16 +86,21 @@ void GatherWindow(const ConvJob& j, int64_t p, const typename Isa::Elem* pad_pix
       if (ix < 0 || ix >= j.in_w) {
         std::memcpy(dk, pad_pixel, sizeof(*d) * c);
       } else {
-        const int8_t* s = src + int64_t{ix} * c;
+        const TSrc* s = src + int64_t{ix} * c;
         for (int32_t i = 0; i < c; ++i) dk[i] = Isa::Encode(s[i], zp);
       }
     }
   }
 }
 
-template <class Isa>
+template <class Isa, typename TSrc = int8_t>
 void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
   using Elem = typename Isa::Elem;
+  const TSrc* input;
+  if constexpr (sizeof(TSrc) == 1)
+    input = j.input;
+  else
+    input = j.input16;
   const int32_t depth = j.k_h * j.k_w * j.in_c;
   const int32_t stride = RoundUp(depth, Isa::kDepthAlign);
   alignas(64) Elem rows[4 * RoundUp(kMaxDepth, 64)];
@@ -100,9 +108,13 @@ void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
   alignas(64) int32_t acc[4][kChannelBlock];
   std::memset(acc, 0, sizeof(acc));  // lanes past the block are computed on, then dropped
   ChannelBlock blk;
-  for (int32_t i = 0; i < j.in_c; ++i)
-    pad_pixel[i] = Isa::Encode(j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point),
-                               j.input_zero_point);
+  for (int32_t i = 0; i < j.in_c; ++i) {
+    if constexpr (sizeof(TSrc) == 1)
+      pad_pixel[i] = Isa::Encode(j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point),
+                                 j.input_zero_point);
+    else
+      pad_pixel[i] = Isa::Encode(int16_t{0}, 0);  // int16 inputs: zero point 0, no pad values
+  }
   for (int r = 0; r < 4; ++r)  // depth padding: multiplied by zero weights, but defined
     for (int32_t t = depth; t < stride; ++t) rows[r * stride + t] = 0;
 
@@ -113,7 +125,7 @@ void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
       const int nr = pixel_end - p0 < 4 ? static_cast<int>(pixel_end - p0) : 4;
       const Elem* a[4];
       for (int r = 0; r < 4; ++r) {
-        if (r < nr) GatherWindow<Isa>(j, p0 + r, pad_pixel, rows + r * stride);
+        if (r < nr) GatherWindow<Isa>(j, input, p0 + r, pad_pixel, rows + r * stride);
         a[r] = rows + (r < nr ? r : 0) * stride;  // missing pixels repeat row 0, results dropped
       }
       for (int32_t cq = 0; cq < cb; cq += 4) {
@@ -130,6 +142,7 @@ void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end) {
       for (int r = 0; r < nr; ++r) {
         const int64_t offset = (p0 + r) * j.out_c + c0;
         Isa::Epilogue(j, blk, acc[r], cb, j.residual.input != nullptr ? j.residual.input + offset : nullptr,
+                      j.residual.input16 != nullptr ? j.residual.input16 + offset : nullptr,
                       j.output != nullptr ? j.output + offset : nullptr,
                       j.output16 != nullptr ? j.output16 + offset : nullptr);
       }

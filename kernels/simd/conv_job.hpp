@@ -23,10 +23,14 @@ struct ResidualAdd {  // TFLite ADD of the conv result (input1) and `input` (inp
   int32_t input2_multiplier = 0, input2_shift = 0;
   int32_t output_multiplier = 0, output_shift = 0;
   int32_t min = -128, max = 127;  // final activation clamp
+  const int16_t* input16 = nullptr;  // instead of input: an int16 residual (int16 output, left_shift 15)
 };
 
 struct ConvJob {
   const int8_t* input = nullptr;  // NHWC
+  // Instead of input: int16 activations (16x8, zero point 0, no pad_values);
+  // only the Conv2dInt16* variants below read it.
+  const int16_t* input16 = nullptr;
   int32_t batches = 1, in_h = 1, in_w = 1, in_c = 1;
   const int8_t* filter = nullptr;  // OHWI, K contiguous per output channel
   int32_t k_h = 1, k_w = 1, out_c = 1;
@@ -67,5 +71,11 @@ void Conv2dAvx512VnniPacked(const PackedConvJob& job, int64_t pixel_begin, int64
 void Conv2dAvx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 void Conv2dAvx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 void Conv2dNeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+
+// The same contract for a job with an int16 input (input16): AVX-512 VNNI
+// multiplies int16 pairs with vpdpwssd, AVX2 with vpmaddwd. NEON has no
+// int16-input variant yet (the scalar reference runs).
+void Conv2dInt16Avx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+void Conv2dInt16Avx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 
 }  // namespace sqhoi::simd

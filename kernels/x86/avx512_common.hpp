@@ -1,5 +1,6 @@
 // AVX-512 helpers shared by the VNNI convolution files: TFLite requantization
-// on 16 lanes, the clamp, the fused residual ADD and the vpdpbusd wrapper.
+// on 16 lanes, the clamp, the fused residual ADD and the vpdpbusd / vpdpwssd
+// wrappers.
 // Only for translation units compiled with -mavx512{f,bw,vl,dq,vnni}; all in
 // an anonymous namespace so no copy can be linked into generic code.
 #pragma once
@@ -79,6 +80,12 @@ inline __m512i ResidualAdd16(__m512i x, __m512i r, const ResidualAdd& ra) {
 // accumulator around each intrinsic (measured: 2-3 extra moves per vpdpbusd).
 inline __m512i Dpbusd(__m512i acc, __m512i a, __m512i w) {
   __asm__("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "v"(w));
+  return acc;
+}
+
+// acc += s16 a x s16 w, pairwise (16x8: int16 activations, widened weights).
+inline __m512i Dpwssd(__m512i acc, __m512i a, __m512i w) {
+  __asm__("vpdpwssd %2, %1, %0" : "+v"(acc) : "v"(a), "v"(w));
   return acc;
 }
 

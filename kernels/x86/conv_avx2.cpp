@@ -1,7 +1,9 @@
 // AVX2 convolution, bit-exact with ref::Conv2d. Without VNNI the exact
 // product path is int16: windows are stored as x - zp_in (|.| <= 255),
 // weights sign-extended, vpmaddwd sums pairs into int32 (no saturation, unlike
-// vpmaddubsw). Compiled with -mavx2; reached only when cpuid reports AVX2.
+// vpmaddubsw). int16 inputs (16x8, zero point 0) are stored as they are:
+// |x * w| <= 32768 * 128, so a pair sum stays below 2^31 as well.
+// Compiled with -mavx2; reached only when cpuid reports AVX2.
 #include <immintrin.h>
 
 #include "kernels/simd/conv_driver.hpp"
@@ -59,6 +61,7 @@ struct Avx2 {
   using Elem = int16_t;
   static constexpr int32_t kDepthAlign = 16;
   static int16_t Encode(int8_t x, int32_t zp) { return static_cast<int16_t>(x - zp); }
+  static int16_t Encode(int16_t x, int32_t /*zp*/) { return x; }  // int16 inputs: zero point 0
   static int32_t CorrectionFactor(int32_t /*zp*/) { return 0; }
 
   // Channels c0, c0 + 1 of out[r][c] = sum_k a[r][k] * w[c][k] (16 ymm registers).
@@ -87,7 +90,7 @@ struct Avx2 {
   }
 
   static void Epilogue(const ConvJob& j, const ChannelBlock& blk, const int32_t* acc, int32_t cb,
-                       const int8_t* residual, int8_t* out, int16_t* out16) {
+                       const int8_t* residual, const int16_t* residual16, int8_t* out, int16_t* out16) {
     const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 8) {
       const int32_t n = cb - c < 8 ? cb - c : 8;
@@ -95,10 +98,10 @@ struct Avx2 {
       __m256i x = _mm256_add_epi32(load(acc), load(blk.bias_corr));
       x = MultiplyByQuantizedMultiplier8(x, load(blk.multiplier), load(blk.left_shift), load(blk.right_shift));
       x = ClampAddZeroPoint8(x, j.output_zero_point, j.min, j.max);
-      if (residual != nullptr) {
-        alignas(8) int8_t res[8] = {};
-        for (int32_t i = 0; i < n; ++i) res[i] = residual[c + i];
-        const __m256i r = _mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(res)));
+      if (residual != nullptr || residual16 != nullptr) {
+        alignas(32) int32_t res[8] = {};
+        for (int32_t i = 0; i < n; ++i) res[i] = residual != nullptr ? residual[c + i] : residual16[c + i];
+        const __m256i r = _mm256_load_si256(reinterpret_cast<const __m256i*>(res));
         const __m128i ls = _mm_cvtsi32_si128(ra.left_shift);
         const __m256i a = _mm256_sll_epi32(_mm256_sub_epi32(x, Broadcast(ra.input1_zero_point)), ls);
         const __m256i b = _mm256_sll_epi32(_mm256_sub_epi32(r, Broadcast(ra.input2_zero_point)), ls);
@@ -121,6 +124,10 @@ struct Avx2 {
 
 void Conv2dAvx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end) {
   RunConv<Avx2>(job, pixel_begin, pixel_end);
+}
+
+void Conv2dInt16Avx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end) {
+  RunConv<Avx2, int16_t>(job, pixel_begin, pixel_end);
 }
 
 }  // namespace sqhoi::simd

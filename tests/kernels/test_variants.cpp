@@ -116,6 +116,9 @@ Status CallConv(const ConvCase& c, std::vector<int8_t>& out, Fn conv) {
               c.use_residual ? &residual : nullptr, TensorView<int8_t>{out.data(), MakeShape(c.n, c.OutH(), c.OutW(), c.cout)});
 }
 
+// ref::Conv2d's int8 overload (it has 16x8 overloads too).
+const auto RefConv2d = [](const auto&... args) { return ref::Conv2d(args...); };
+
 // A filter packed for `variant` into a 64-byte aligned buffer it owns.
 struct PackedFilter {
   std::vector<uint8_t> storage;
@@ -163,7 +166,7 @@ void ExpectSameOutput(const std::vector<int8_t>& want, const std::vector<int8_t>
 // each on one and on three threads, all equal ref::Conv2d.
 void ExpectConvMatchesReference(const ConvCase& c) {
   std::vector<int8_t> want, got;
-  const Status sw = CallConv(c, want, ref::Conv2d);
+  const Status sw = CallConv(c, want, RefConv2d);
   const Status sg = CallConvDispatch(c, got);
   ASSERT_TRUE(sw.ok()) << sw.message << " in " << c.Describe();
   ASSERT_TRUE(sg.ok()) << sg.message << " in " << c.Describe();
@@ -262,7 +265,7 @@ TEST_P(Variant, Conv2dPackedAcrossSuperTilesChannelGroupsAndThreadCounts) {
     FillData(rng, c);
     ExpectConvMatchesReference(c);
     std::vector<int8_t> want, got;
-    ASSERT_TRUE(CallConv(c, want, ref::Conv2d).ok());
+    ASSERT_TRUE(CallConv(c, want, RefConv2d).ok());
     const PackedFilter pf(c, ActiveKernelVariant());
     ASSERT_TRUE(pf.status.ok()) << pf.status.message;
     for (int32_t n : {1, 2, 7}) {
@@ -287,7 +290,7 @@ TEST_P(Variant, Conv2dPackedForAnotherVariantFallsBackToTheOriginalFilter) {
   ASSERT_TRUE(pf.status.ok()) << pf.status.message;
   EXPECT_NE(pf.packed.weights, nullptr);
   std::vector<int8_t> want, got;
-  ASSERT_TRUE(CallConv(c, want, ref::Conv2d).ok());
+  ASSERT_TRUE(CallConv(c, want, RefConv2d).ok());
   ASSERT_TRUE(CallConvPacked(c, pf.packed, got, nullptr).ok());
   ExpectSameOutput(want, got, c, "Conv2dPacked (VNNI layout)");
 }
@@ -406,7 +409,7 @@ TEST_P(Variant, Conv2dReturnsTheReferenceErrors) {
   // Accumulator bound exceeded by one bias step; then a wrong output height.
   c.bias[2] = static_cast<int32_t>(INT32_MAX - int64_t{72} * ref::MaxAbsOffset<int8_t>(c.zp_in) * 128 + 1);
   c.use_bias = true;
-  const Status sw = CallConv(c, want, ref::Conv2d), sg = CallConvDispatch(c, got);
+  const Status sw = CallConv(c, want, RefConv2d), sg = CallConvDispatch(c, got);
   EXPECT_EQ(sg.code, StatusCode::kUnsupported);
   EXPECT_EQ(sg.code, sw.code);
   EXPECT_STREQ(sg.message, sw.message);
