@@ -1,7 +1,7 @@
 # sqhoi_add_model(TARGET <lib> CHECKPOINT <model.safetensors> CONFIG <config.json>
 #                 [NAME <package name>] [CALIBRATION <dir|video|synthetic:N[:SEED]>]
 #                 [OBSERVER minmax|percentile|mse] [INT16_STREAMS none|all|<module,...>]
-#                 [INT16_LINEARS none|<linear output,...>] [SPLIT_TOKEN_ROWS]
+#                 [INT16_LINEARS none|<linear output,...>] [SPLIT_TOKEN_ROWS] [INT16_BACKBONE]
 #                 [SIM_CLIPS <n>] [DEPENDS <file or target>...])
 # Runs sqhoi-codegen at build time into ${CMAKE_CURRENT_BINARY_DIR}/<lib>/ and
 # defines the static library <lib> (the plan + the .incbin weights blob) with
@@ -10,11 +10,11 @@
 # (default 2) clips are replayed through the int8 runtime for the report's
 # per-tensor errors; 0 skips it (the paper backbone on scalar kernels is slow).
 # INT16_STREAMS and INT16_LINEARS (default none) are sqhoi-codegen's
-# --int16-streams and --int16-linears, SPLIT_TOKEN_ROWS its --split-token-rows
-# (docs/codegen.md).
+# --int16-streams and --int16-linears, SPLIT_TOKEN_ROWS its --split-token-rows,
+# INT16_BACKBONE its --int16-backbone (docs/codegen.md).
 # Cross builds without the desktop side: set SQHOI_CODEGEN_EXECUTABLE to a host build.
 function(sqhoi_add_model)
-  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS" "DEPENDS" ${ARGN})
+  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS" "DEPENDS" ${ARGN})
   foreach(required TARGET CHECKPOINT CONFIG)
     if(NOT M_${required})
       message(FATAL_ERROR "sqhoi_add_model: ${required} is required")
@@ -41,6 +41,9 @@ function(sqhoi_add_model)
   set(split_flag)
   if(M_SPLIT_TOKEN_ROWS)
     set(split_flag --split-token-rows)
+  endif()
+  if(M_INT16_BACKBONE)
+    list(APPEND split_flag --int16-backbone)
   endif()
   if(TARGET sqhoi-codegen)
     set(codegen $<TARGET_FILE:sqhoi-codegen>)

@@ -25,6 +25,7 @@ struct ReportExtras {
   std::string int16_streams;  // comma list of modules with an int16 residual stream, or "none"
   std::string int16_linears;  // comma list of linear outputs that are int16, or "none"
   bool split_token_rows = false;
+  bool int16_backbone = false;
   std::string calibration;  // description of the calibration source
   int64_t calibration_frames = 0;
   std::map<std::string, TensorError> errors;  // by tensor name (may be empty)

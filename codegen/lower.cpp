@@ -9,6 +9,7 @@
 #include "codegen/quantize.hpp"
 #include "kernels/float/float_kernels.hpp"
 #include "kernels/ref/layernorm_params.hpp"
+#include "kernels/ref/params.hpp"
 #include "kernels/ref/softmax_params.hpp"
 
 namespace sqhoi::codegen {
@@ -38,7 +39,8 @@ std::string ModuleOf(const std::string& weight) {
   return dot == std::string::npos ? weight : weight.substr(0, dot);
 }
 
-sqhoi::ActRange ActFor(Activation act, const QuantParams& out) {
+sqhoi::ActRange ActFor(Activation act, const QuantParams& out, sqhoi::DType dtype = sqhoi::DType::kInt8) {
+  if (dtype == sqhoi::DType::kInt16) return {act == Activation::kRelu ? out.zero_point : -32768, 32767};
   return act == Activation::kRelu ? sqhoi::ActRange{out.zero_point, 127} : sqhoi::ActRange{};
 }
 
@@ -71,6 +73,10 @@ class Lowerer {
       if (it == g_.temporal.nodes.end() || !std::holds_alternative<LinearOp>(it->op))
         throw std::runtime_error("lower: int16 linear '" + l + "' is not a linear node of the temporal subgraph");
     }
+    if (opt_.int16_backbone && !opt_.fuse_residuals)
+      throw std::runtime_error("lower: --int16-backbone needs fused residuals (the backbone's Adds carry a ReLU)");
+    if (opt_.int16_backbone && !(opt_.int16_backbone_headroom >= 1.0f))
+      throw std::runtime_error("lower: int16 backbone headroom must be >= 1");
     LowerBackbone();
     PlanInt16Streams();
     LowerTemporal();
@@ -351,11 +357,14 @@ class Lowerer {
       Read(x);
       normalize_folded_ = true;
     } else {
-      x = In(n, 0);
+      x = In(n, 0, opt_.int16_backbone);
     }
     const QuantParams in_q = p_.tensors[x].q;
-    const QuantParams out_q = Calibrated(n.output);
-    const ChannelQuantized cq = QuantizeWeightsPerChannel(wf, out_c);
+    const sqhoi::DType out_type = BackboneType();
+    const auto fused = fused_.find(n.output);
+    const QuantParams out_q = BackboneCalibrated(n.output);
+    ChannelQuantized cq = QuantizeWeightsPerChannel(wf, out_c);
+    if (p_.tensors[x].dtype == sqhoi::DType::kInt16) FitInt16InputBound(wf, bf, in_q.scale, cq);
     const std::string module = ModuleOf(w.name);
     sqhoi::ConvOp c;
     c.input = x;
@@ -367,16 +376,16 @@ class Lowerer {
     c.requant_offset = p_.blob.AppendVector(ChannelRequantizers(in_q.scale, cq.scales, out_q.scale));
     c.stride_h = c.stride_w = op.stride;
     c.pad_top = c.pad_left = op.pad;
-    c.act = ActFor(op.act, out_q);
+    if (p_.tensors[x].dtype == sqhoi::DType::kInt16) CheckInt16InputBound(cq.values, bias, out_c, n.output);
+    c.act = ActFor(op.act, out_q, out_type);
     c.pad_values_offset = pad_values_offset;
     const TensorInfo& out = g_.tensor(n.output);
     const int64_t macs = out.elements() * op.kernel_h * op.kernel_w * in_c;
-    const auto fused = fused_.find(n.output);
     if (fused == fused_.end()) {
-      c.output = Output(n.output, out_q, true, macs);
+      c.output = Output(n.output, out_q, true, macs, out_type);
     } else {
       FuseResidual(*fused->second.add, fused->second.conv_input, out_q, c);
-      c.output = Output(fused->second.add->output, Calibrated(fused->second.add->output), true, macs);
+      c.output = Output(fused->second.add->output, BackboneCalibrated(fused->second.add->output), true, macs, out_type);
       // In place over the residual, never over the conv's own input.
       if (Root(c.residual) != Root(c.input)) in_place_.push_back({c.output, c.residual, kNoTensor, step_});
     }
@@ -387,36 +396,62 @@ class Lowerer {
   // The Add's numerics exactly as Lower(AddOp) computes them; ADD is
   // symmetric, so the conv result may be either of its inputs.
   void FuseResidual(const Node& add, size_t conv_input, const QuantParams& conv_q, sqhoi::ConvOp& c) {
-    c.residual = In(add, 1 - conv_input);
+    c.residual = In(add, 1 - conv_input, opt_.int16_backbone);
     const QuantParams res_q = p_.tensors[c.residual].q;
     if (p_.tensors[c.residual].shape.elements() != g_.tensor(add.output).elements())
       throw std::runtime_error("lower: add '" + add.output + "' inputs differ in size");
-    const QuantParams out_q = Calibrated(add.output);
+    if (p_.tensors[c.residual].dtype != BackboneType())
+      throw std::runtime_error("lower: add '" + add.output + "' adds tensors of different types");
+    const QuantParams out_q = BackboneCalibrated(add.output);
     const float s1 = conv_input == 0 ? conv_q.scale : res_q.scale;
     const float s2 = conv_input == 0 ? res_q.scale : conv_q.scale;
-    const AddRequantizers r = MakeAddRequantizers(s1, s2, out_q.scale, "add '" + add.output + "'");
+    const bool wide = BackboneType() == sqhoi::DType::kInt16;
+    const AddRequantizers r = MakeAddRequantizers(s1, s2, out_q.scale, "add '" + add.output + "'",
+                                                  wide ? kAddLeftShiftInt16 : kAddLeftShiftInt8);
     c.conv_zero_point = conv_q.zero_point;
     c.residual_left_shift = r.left_shift;
     c.conv_scale = conv_input == 0 ? r.input1 : r.input2;
     c.residual_scale = conv_input == 0 ? r.input2 : r.input1;
     c.sum_scale = r.output;
-    c.act = ActFor(std::get<AddOp>(add.op).act, out_q);
+    c.act = ActFor(std::get<AddOp>(add.op).act, out_q, BackboneType());
+  }
+
+  // The backbone's activation type (16x8 or int8) and its quantization.
+  sqhoi::DType BackboneType() const { return opt_.int16_backbone ? sqhoi::DType::kInt16 : sqhoi::DType::kInt8; }
+  QuantParams BackboneCalibrated(const std::string& name) {
+    QuantParams q = Calibrated(name, BackboneType());
+    if (opt_.int16_backbone) q.scale *= opt_.int16_backbone_headroom;
+    return q;
+  }
+
+  // 16x8: codegen proves each output channel's int32 accumulator bound
+  // (kernels/ref/params.hpp) before emitting the layer.
+  static void CheckInt16InputBound(const std::vector<int8_t>& w, const std::vector<int32_t>& bias, int32_t out_c,
+                                   const std::string& layer) {
+    const int64_t depth = static_cast<int64_t>(w.size()) / out_c;
+    for (int32_t c = 0; c < out_c; ++c) {
+      const int64_t bound = sqhoi::ref::Int16InputAccumulatorBound(w.data() + c * depth, depth, bias[c]);
+      if (bound > sqhoi::ref::kAccumulatorMax)
+        throw std::runtime_error("lower: '" + layer + "' output channel " + std::to_string(c) +
+                                 ": 32768 * sum|w| + |bias| = " + std::to_string(bound) +
+                                 " exceeds int32, so it cannot take an int16 input");
+    }
   }
 
   void Lower(const Node& n, const MaxPoolOp& op) {
     MaxPoolOp_ m;
-    m.input = In(n, 0);
+    m.input = In(n, 0, opt_.int16_backbone);
     m.kernel_h = m.kernel_w = op.kernel;
     m.stride_h = m.stride_w = op.stride;
     m.pad_top = m.pad_left = op.pad;
-    m.output = Output(n.output, p_.tensors[m.input].q, false);  // max keeps the scale
+    m.output = Output(n.output, p_.tensors[m.input].q, false, 0, p_.tensors[m.input].dtype);  // max keeps the scale
     p_.max_pools.push_back(m);
     EmitOp(OpKind::kMaxPool, p_.max_pools.size() - 1, n.output);
   }
 
   void Lower(const Node& n, const MeanOp&) {
     sqhoi::MeanRowsOp m;
-    m.input = In(n, 0);
+    m.input = In(n, 0, opt_.int16_backbone);  // 16x8: int16 pixels -> the int8 features
     const Shape& s = p_.tensors[m.input].shape;
     const int64_t cols = s.dims[s.rank - 1];
     const int64_t rows = s.elements() / cols;

@@ -50,6 +50,17 @@ struct LowerOptions {
   // the hand head mixes radians and metres, and int8 steps of its one scale
   // are centimetres of wrist translation. Only int16-capable readers allowed.
   std::set<std::string> int16_linears;
+  // 16x8 backbone: every backbone activation after the int8 frame (conv
+  // outputs, residual sums, max pool) is int16 (symmetric, its calibrated
+  // range widened by int16_backbone_headroom); the weights stay int8 and the
+  // mean over pixels writes the int8 frame features, so the ring and the
+  // temporal modules are unchanged. Needs fuse_residuals (the backbone's
+  // Adds carry a ReLU, which an int16 Add does not fuse).
+  bool int16_backbone = false;
+  // Calibration clips are few; test frames exceed their ranges, and at 1.0x
+  // int16 saturation costs more than the finer step gains (fake_quant_sim.py:
+  // 31 dB features at 1.0x, 42 dB at 1.5x).
+  float int16_backbone_headroom = 1.5f;
 };
 
 // The temporal modules int16_streams may name, in graph order.

@@ -53,6 +53,33 @@ ChannelQuantized QuantizeWeightsPerChannel(const std::vector<float>& w, int32_t 
   return r;
 }
 
+int32_t FitInt16InputBound(const std::vector<float>& w, const std::vector<float>& bias, float input_scale,
+                           ChannelQuantized& cq) {
+  const size_t channels = cq.scales.size();
+  if (channels == 0 || w.size() % channels != 0 || bias.size() != channels || !(input_scale > 0.0f))
+    throw std::invalid_argument("FitInt16InputBound: weights, bias and scales do not match");
+  const size_t per = w.size() / channels;
+  constexpr double kMaxAbsInput = 32768.0;
+  // Rounding may add half a step to every |w_q| and to |bias_q|.
+  const double limit = static_cast<double>(std::numeric_limits<int32_t>::max()) - kMaxAbsInput * 0.5 * per - 1.0;
+  if (limit <= 0.0) throw std::invalid_argument("FitInt16InputBound: depth too large for an int16 input");
+  int32_t widened = 0;
+  for (size_t c = 0; c < channels; ++c) {
+    double sum_abs = 0.0;
+    for (size_t i = 0; i < per; ++i) sum_abs += std::fabs(static_cast<double>(w[c * per + i]));
+    const double needed = (kMaxAbsInput * sum_abs + std::fabs(static_cast<double>(bias[c])) / input_scale) / limit;
+    if (needed <= cq.scales[c]) continue;
+    const float scale = static_cast<float>(needed * (1.0 + 1e-6));
+    cq.scales[c] = scale;
+    for (size_t i = 0; i < per; ++i) {
+      const double v = std::round(static_cast<double>(w[c * per + i]) / scale);
+      cq.values[c * per + i] = static_cast<int8_t>(std::clamp(v, -127.0, 127.0));
+    }
+    ++widened;
+  }
+  return widened;
+}
+
 std::vector<int32_t> QuantizeBias(const std::vector<float>& bias, float input_scale,
                                   const std::vector<float>& weight_scales) {
   if (bias.size() != weight_scales.size())

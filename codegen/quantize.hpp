@@ -29,6 +29,14 @@ struct ChannelQuantized {
   std::vector<float> scales;
 };
 ChannelQuantized QuantizeWeightsPerChannel(const std::vector<float>& w, int32_t out_channels);
+// 16x8 (int16 input, zero point 0): widens the weight scale of each channel
+// whose int32 accumulator bound 32768 * sum|w_q| + |bias_q| (bias at
+// input_scale * weight scale) would exceed INT32_MAX, i.e. a channel whose
+// bias dwarfs its weights, and requantizes that channel's weights; the same
+// remedy as TFLite's converter for biases that do not fit int32. Returns the
+// number of channels widened.
+int32_t FitInt16InputBound(const std::vector<float>& w, const std::vector<float>& bias, float input_scale,
+                           ChannelQuantized& cq);
 
 // bias[c] / (input_scale * weight_scale[c]) rounded to int32 (saturated).
 std::vector<int32_t> QuantizeBias(const std::vector<float>& bias, float input_scale,

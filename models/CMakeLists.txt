@@ -52,7 +52,7 @@ if(SQHOI_DESKTOP)
   # A trained checkpoint directory (model.safetensors, config.json) packaged as
   # sqhoi_model_<name> with the trained package's calibration and lowering.
   function(sqhoi_add_trained_model name dir)
-    sqhoi_add_model(TARGET sqhoi_model_${name} NAME ${name}
+    sqhoi_add_model(TARGET sqhoi_model_${name} NAME ${name} ${ARGN}
       CHECKPOINT ${dir}/model.safetensors
       CONFIG ${dir}/config.json
       CALIBRATION ${trained_calibration}/clips
@@ -63,6 +63,11 @@ if(SQHOI_DESKTOP)
       DEPENDS ${trained_calibration}/index.json)
   endfunction()
   sqhoi_add_trained_model(edge_trained ${PROJECT_SOURCE_DIR}/models/trained/edge)
+  # The same checkpoint and lowering with the 16x8 backbone (docs/parity.md), for
+  # sqhoi-parity --model edge_trained_16x8 and its ctest.
+  sqhoi_add_trained_model(edge_trained_16x8 ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
+  set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
+               "edge_trained_16x8|sqhoi_model_edge_trained_16x8|${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors|${PROJECT_SOURCE_DIR}/models/trained/edge/config.json|")
 
   # Further trained checkpoints, lowered and calibrated like edge_trained and linked into the
   # tools (sqhoi-parity --model NAME), e.g. the S1/S2 trainings of docs/parity.md.

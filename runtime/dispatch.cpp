@@ -39,7 +39,8 @@ TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias
   return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
 }
 
-Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+template <typename TIn, typename TOut>
+Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
   const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
@@ -52,13 +53,13 @@ Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext
   quant.output_zero_point = c.residual != kNoTensor ? c.conv_zero_point : out.q.zero_point;
   quant.output_requant = Blob<Requantizer>(p, c.requant_offset);
   quant.pad_values = c.pad_values_offset >= 0 ? Blob<int8_t>(p, c.pad_values_offset) : nullptr;
-  const TensorView<const int8_t> input{In8(p, arena, c.input), Nhwc(in.shape)};
-  const TensorView<int8_t> output{Out8(p, arena, c.output), Nhwc(out.shape)};
-  ref::Conv2dResidual residual;
-  const ref::Conv2dResidual* fused = nullptr;
+  const TensorView<const TIn> input{reinterpret_cast<const TIn*>(TensorBytes(p, arena, c.input)), Nhwc(in.shape)};
+  const TensorView<TOut> output{reinterpret_cast<TOut*>(ArenaBytes(p, arena, c.output)), Nhwc(out.shape)};
+  ref::Conv2dResidualT<TOut> residual;
+  const ref::Conv2dResidualT<TOut>* fused = nullptr;
   if (c.residual != kNoTensor) {
     const TensorDesc& r = p.tensors[c.residual];
-    residual.input = {In8(p, arena, c.residual), Nhwc(r.shape)};
+    residual.input = {reinterpret_cast<const TOut*>(TensorBytes(p, arena, c.residual)), Nhwc(r.shape)};
     residual.quant = {c.conv_zero_point, r.q.zero_point, out.q.zero_point, c.residual_left_shift,
                       c.conv_scale, c.residual_scale, c.sum_scale};
     fused = &residual;
@@ -69,6 +70,16 @@ Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext
                          output, context.parallel);
 }
 
+// int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
+Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const ConvOp& c = p.convs[index];
+  const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
+  if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
+                         : RunConvAs<int16_t, int8_t>(p, index, arena, context);
+  return out16 ? RunConvAs<int8_t, int16_t>(p, index, arena, context)
+               : RunConvAs<int8_t, int8_t>(p, index, arena, context);
+}
+
 Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
   ref::MaxPool2dParams params;
   params.filter_h = m.kernel_h;
@@ -76,8 +87,12 @@ Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
   params.stride_h = m.stride_h;
   params.stride_w = m.stride_w;
   params.padding = {m.pad_top, m.pad_left, m.pad_top, m.pad_left};
-  return ref::MaxPool2d(params, {In8(p, arena, m.input), Nhwc(p.tensors[m.input].shape)},
-                        {Out8(p, arena, m.output), Nhwc(p.tensors[m.output].shape)});
+  const Shape in = Nhwc(p.tensors[m.input].shape), out = Nhwc(p.tensors[m.output].shape);
+  if (Wide(p, m.input)) {
+    params.activation = ref::FullRange<int16_t>();
+    return kernels::MaxPool2d(params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
+  }
+  return kernels::MaxPool2d(params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
 }
 
 Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
@@ -102,13 +117,26 @@ Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
   const TensorDesc &in = p.tensors[m.input], &out = p.tensors[m.output];
   const Shape in4 = in.shape.rank == 3 ? Nhwc(in.shape) : MakeShape(1, Rows(in), 1, Cols(in));
   const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
-  return ref::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), MakeShape(1, Cols(in))});
+  const Shape out2 = MakeShape(1, Cols(in));
+  if (Wide(p, m.input) && Wide(p, m.output))
+    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
+  if (Wide(p, m.input))
+    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+  return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
 Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
   const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  if (Wide(p, l.input)) {  // 16x8
+    const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
+    if (Wide(p, l.output))
+      return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                     {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                   {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+  }
   if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
     return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                                    {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
@@ -266,12 +294,18 @@ Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
 
 int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
 
+// 16x8 convolutions have no packed layout (kernels::Conv2dPacked runs them unpacked).
+bool PackableConv(const Plan& p, const ConvOp& c) {
+  return p.tensors[c.input].dtype == DType::kInt8 && p.tensors[c.output].dtype == DType::kInt8;
+}
+
 }  // namespace
 
 int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
   int64_t bytes = Align64(int64_t{PackedEntries(plan)} * int64_t{sizeof(kernels::PackedConv2dFilter)});
   for (int32_t i = 0; i < plan.convs.size; ++i)
-    bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
+    if (PackableConv(plan, plan.convs[i]))
+      bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
   for (int32_t i = 0; i < plan.linears.size; ++i)
     bytes += Align64(
         kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
@@ -300,6 +334,10 @@ Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buff
   };
   for (int32_t i = 0; i < p.convs.size; ++i) {
     const ConvOp& c = p.convs[i];
+    if (!PackableConv(p, c)) {
+      entries[i] = kernels::PackedConv2dFilter{};
+      continue;
+    }
     SQHOI_RETURN_IF_ERROR(pack(c.weights, p.tensors[c.weights].shape, c.bias, c.input, entries[i]));
   }
   for (int32_t i = 0; i < p.linears.size; ++i) {

@@ -65,12 +65,14 @@ Status CheckBlobRange(const Plan& p, int64_t offset, int64_t bytes, const char* 
 // output's bytes (in place) or disjoint from them; the input never overlaps.
 Status CheckConvResidual(const Plan& p, const ConvOp& c) {
   if (c.residual == kNoTensor) return Status::Ok();
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.residual, false, DType::kInt8, "conv: residual index"));
   const TensorDesc &r = T(p, c.residual), &out = T(p, c.output), &in = T(p, c.input);
+  // The residual has the output's type (an int16 output: 16x8).
+  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.residual, false, out.dtype, "conv: residual index (the output's dtype)"));
   if (!(r.shape == out.shape)) return Invalid("conv: residual shape differs from output", out.bytes, r.bytes);
   if (c.residual_left_shift < 0 || c.residual_left_shift > 24)
     return Invalid("conv: residual left_shift not in 0..24", 20, c.residual_left_shift);
-  if (c.conv_zero_point < -128 || c.conv_zero_point > 127) return Invalid("conv: conv_zero_point outside int8", 0, c.conv_zero_point);
+  if (out.dtype == DType::kInt16 ? c.conv_zero_point != 0 : (c.conv_zero_point < -128 || c.conv_zero_point > 127))
+    return Invalid("conv: conv_zero_point outside int8 (or not 0 for an int16 output)", 0, c.conv_zero_point);
   const auto overlap = [](const TensorDesc& a, const TensorDesc& b) {
     return a.region == b.region && a.offset < b.offset + b.bytes && b.offset < a.offset + a.bytes;
   };
@@ -81,8 +83,13 @@ Status CheckConvResidual(const Plan& p, const ConvOp& c) {
 }
 
 Status CheckConv(const Plan& p, const ConvOp& c) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.input, false, DType::kInt8, "conv: input index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.output, true, DType::kInt8, "conv: output index"));
+  // int8 or int16 (16x8) input and output; int16 tensors are symmetric.
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.input, false, "conv: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.output, true, "conv: output index"));
+  if (T(p, c.input).dtype == DType::kInt16 && (T(p, c.input).q.zero_point != 0 || c.pad_values_offset != -1))
+    return Invalid("conv: an int16 input needs zero point 0 and no pad values", 0, T(p, c.input).q.zero_point);
+  if (T(p, c.output).dtype == DType::kInt16 && T(p, c.output).q.zero_point != 0)
+    return Invalid("conv: an int16 output needs zero point 0", 0, T(p, c.output).q.zero_point);
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.weights, false, DType::kInt8, "conv: weights index"));
   const Shape& in = T(p, c.input).shape;
   const Shape& w = T(p, c.weights).shape;
@@ -103,8 +110,8 @@ Status CheckConv(const Plan& p, const ConvOp& c) {
 }
 
 Status CheckMaxPool(const Plan& p, const MaxPoolOp& m) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.input, false, DType::kInt8, "max_pool: input index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.output, true, DType::kInt8, "max_pool: output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.input, false, "max_pool: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.output, true, T(p, m.input).dtype, "max_pool: output index (the input's dtype)"));
   const Shape& in = T(p, m.input).shape;
   const Shape& out = T(p, m.output).shape;
   if (in.rank != 3 || out.rank != 3 || in[2] != out[2]) return Invalid("max_pool: shapes must be [H,W,C] with equal C");
@@ -133,15 +140,19 @@ Status CheckAdd(const Plan& p, const AddOp& a) {
 }
 
 Status CheckMean(const Plan& p, const MeanRowsOp& m) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.input, false, DType::kInt8, "mean: input index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.output, true, DType::kInt8, "mean: output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.input, false, "mean: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.output, true, "mean: output index"));
+  if (T(p, m.input).dtype == DType::kInt8 && T(p, m.output).dtype == DType::kInt16)
+    return Invalid("mean: an int8 input needs an int8 output");
   if (T(p, m.output).shape.elements() != Cols(T(p, m.input)))
     return Invalid("mean: output length != input columns", Cols(T(p, m.input)), T(p, m.output).shape.elements());
   return Status::Ok();
 }
 
 Status CheckLinear(const Plan& p, const LinearOp& l) {
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.input, false, DType::kInt8, "linear: input index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "linear: input index"));
+  if (T(p, l.input).dtype == DType::kInt16 && T(p, l.input).q.zero_point != 0)
+    return Invalid("linear: an int16 input needs zero point 0", 0, T(p, l.input).q.zero_point);
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.output, true, "linear: output index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.weights, false, DType::kInt8, "linear: weights index"));
   const Shape& w = T(p, l.weights).shape;

@@ -44,7 +44,7 @@ int Run(int argc, char** argv) {
   std::string checkpoint, config_path, calibration = "synthetic:8", name, out, observer = "minmax";
   std::string int16_streams = "none", int16_linears = "none";
   std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
-  bool quiet = false, split_token_rows = false;
+  bool quiet = false, split_token_rows = false, int16_backbone = false;
   int32_t sim_clips = 2;
   app.add_option("--checkpoint", checkpoint, "model.safetensors (F32, PyTorch state_dict names)")->required();
   app.add_option("--config", config_path, "config.json of the model")->required();
@@ -64,6 +64,9 @@ int Run(int argc, char** argv) {
   app.add_option("--int16-linears", int16_linears,
                  "linear nodes (output tensor names, comma list, e.g. hand_mlp.fc3) with an int16 output, or none")
       ->capture_default_str();
+  app.add_flag("--int16-backbone", int16_backbone,
+               "16x8 backbone: int16 activations (int8 weights) from the first conv to the mean; the frame "
+               "features stay int8");
   app.add_flag("--split-token-rows", split_token_rows,
                "each encoder's learned token row is its own residual stream with its own quantization");
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();
@@ -104,6 +107,7 @@ int Run(int argc, char** argv) {
   options.hand_model = LoadHandModel(hand_model);
   options.int16_streams = ParseInt16Streams(int16_streams);
   options.int16_linears = CommaList(int16_linears);
+  options.int16_backbone = int16_backbone;
   const Package package = Lower(graph, obs, options);
 
   const sqhoi::Status valid = sqhoi::ValidatePlan(package.View());
@@ -128,6 +132,7 @@ int Run(int argc, char** argv) {
   extras.int16_streams = int16_streams;
   extras.int16_linears = int16_linears;
   extras.split_token_rows = split_token_rows;
+  extras.int16_backbone = int16_backbone;
   extras.calibration = source->Describe();
   extras.calibration_frames = stats.frames;
   WritePackage(package, extras, out);

@@ -40,8 +40,9 @@ class LowerTest : public ::testing::Test {
     delete config_;
   }
   static Package LowerWith(ObserverKind kind, bool fuse_residuals = true, std::set<std::string> int16_streams = {},
-                           std::set<std::string> int16_linears = {}) {
+                           std::set<std::string> int16_linears = {}, bool int16_backbone = false) {
     LowerOptions o;
+    o.int16_backbone = int16_backbone;
     o.int16_streams = std::move(int16_streams);
     o.int16_linears = std::move(int16_linears);
     o.fuse_residuals = fuse_residuals;
@@ -304,6 +305,93 @@ TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
   const OpOutputs scalar = ExpectSameBitsOnScalarAndBestVariant(p, *config_);
   ASSERT_TRUE(scalar.bytes.count("app_encoder.layers.0.residual1"));
   EXPECT_EQ(scalar.bytes.at("app_encoder.layers.0.residual1").size(), size_t{2} * config_->d_model * (config_->frames + 1));
+}
+
+// --int16-backbone: every backbone activation after the int8 frame is int16
+// (symmetric), the mean writes the int8 frame features, the temporal modules
+// are untouched; the plan validates and replays soundly.
+TEST_F(LowerTest, Int16BackboneWidensExactlyTheBackboneActivations) {
+  const Package p = LowerWith(ObserverKind::kMinMax, true, {}, {}, true);
+  const sqhoi::Status valid = sqhoi::ValidatePlan(p.View());
+  ASSERT_TRUE(valid.ok()) << valid.message;
+  EXPECT_FALSE(CheckPlanDataflow(p.View()).has_value());
+  EXPECT_EQ(p.tensors[p.frame_input].dtype, sqhoi::DType::kInt8);
+  EXPECT_EQ(p.tensors[p.frame_output].dtype, sqhoi::DType::kInt8);
+  ASSERT_FALSE(p.convs.empty());
+  for (const auto& c : p.convs) {
+    const std::string& name = p.facts[c.output].name;
+    EXPECT_EQ(p.tensors[c.output].dtype, sqhoi::DType::kInt16) << name;
+    EXPECT_EQ(p.tensors[c.output].q.zero_point, 0) << name;
+    EXPECT_EQ(p.tensors[c.input].dtype, c.input == p.frame_input ? sqhoi::DType::kInt8 : sqhoi::DType::kInt16) << name;
+    EXPECT_GE(c.act.min, -32768) << name;
+    EXPECT_EQ(c.act.max, 32767) << name;
+    if (c.residual != kNoTensor) EXPECT_EQ(c.residual_left_shift, 15) << name;
+  }
+  for (const auto& m : p.max_pools) EXPECT_EQ(p.tensors[m.output].dtype, sqhoi::DType::kInt16);
+  for (size_t t = 0; t < p.tensors.size(); ++t)
+    if (p.tensors[t].dtype == sqhoi::DType::kInt16 && p.tensors[t].region == sqhoi::Region::kArena)
+      EXPECT_EQ(p.facts[t].name.rfind("backbone.", 0), 0u) << p.facts[t].name;
+}
+
+// The 16x8 backbone, run by sqhoi::Runtime, tracks the float backbone better
+// than int8 (a wrong int16 scale or residual shift would drop it far below),
+// and its plan gives the same bits on the scalar kernels and the best variant.
+TEST_F(LowerTest, Int16BackboneTracksTheFloatReferenceBetterThanInt8AndIsBitIdenticalAcrossVariants) {
+  FloatExecutor executor(*graph_);
+  auto source = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
+  const auto narrow = SimulateQuantized(LowerWith(ObserverKind::kMinMax), executor, *source, 2);
+  auto source2 = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
+  const Package p = LowerWith(ObserverKind::kMinMax, true, {}, {}, true);
+  const auto wide = SimulateQuantized(p, executor, *source2, 2);
+  // conv1 reads the int8 frame with int8 weights, whose rounding dominates there
+  // (measured +2.3 dB); deeper tensors accumulate the int8 activation error.
+  for (const char* name : {"backbone.conv1", "backbone.maxpool", "backbone.layer1.0", "backbone.layer2.0",
+                           "backbone.features"}) {
+    const auto w = wide.find(name), n = narrow.find(name);
+    ASSERT_NE(w, wide.end()) << name;
+    ASSERT_NE(n, narrow.end()) << name;
+    RecordProperty(name, std::to_string(n->second.sqnr_db) + " -> " + std::to_string(w->second.sqnr_db));
+    EXPECT_GT(w->second.sqnr_db, n->second.sqnr_db + (std::string(name) == "backbone.conv1" ||
+                                                      std::string(name) == "backbone.maxpool" ? 1.0 : 3.0)) << name;
+  }
+  const OpOutputs scalar = ExpectSameBitsOnScalarAndBestVariant(p, *config_);
+  ASSERT_TRUE(scalar.bytes.count("backbone.conv1"));
+}
+
+// ValidatePlan's 16x8 rules: int16 conv tensors are symmetric, a fused residual
+// has the output's type, max pool keeps its input's type.
+TEST_F(LowerTest, ValidatePlanRejectsMalformed16x8Convs) {
+  const Package good = LowerWith(ObserverKind::kMinMax, true, {}, {}, true);
+  const auto rejects = [](Package p, const char* what) {
+    const sqhoi::Status s = sqhoi::ValidatePlan(p.View());
+    ASSERT_FALSE(s.ok()) << what;
+    EXPECT_NE(std::string(s.message).find(what), std::string::npos) << s.message;
+  };
+  size_t in16 = 0, with_residual = 0;
+  while (good.tensors[good.convs[in16].input].dtype != sqhoi::DType::kInt16) ++in16;
+  while (good.convs[with_residual].residual == kNoTensor) ++with_residual;
+  Package p = good;
+  p.tensors[p.convs[in16].input].q.zero_point = 3;
+  rejects(p, "int16 input needs zero point 0");
+  p = good;
+  p.tensors[p.convs[in16].output].q.zero_point = 3;
+  rejects(p, "int16 output needs zero point 0");
+  p = good;
+  p.convs[with_residual].conv_zero_point = 5;
+  rejects(p, "conv_zero_point");
+  p = good;
+  p.tensors[p.max_pools[0].output].dtype = sqhoi::DType::kInt8;
+  p.tensors[p.max_pools[0].output].bytes /= 2;
+  rejects(p, "wrong dtype");
+}
+
+TEST_F(LowerTest, Int16BackboneWithoutFusedResidualsIsAClearError) {
+  try {
+    LowerWith(ObserverKind::kMinMax, false, {}, {}, true);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--int16-backbone needs fused residuals"), std::string::npos) << e.what();
+  }
 }
 
 // Split token rows (GraphOptions): the token row and the other rows of each

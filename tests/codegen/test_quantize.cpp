@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <vector>
 #include <random>
 
 #include "codegen/observers.hpp"
@@ -43,6 +47,31 @@ TEST(QuantizeBias, UsesInputTimesWeightScaleAndSaturates) {
   EXPECT_EQ(b[0], 200);
   EXPECT_EQ(b[1], -40);
   EXPECT_EQ(b[2], 2147483647);
+}
+
+// Channel 1's bias dwarfs its weights: at its max-abs scale its int16-input
+// bound (32768 * sum|w_q| + |bias_q|) is about 4e13. Widening its scale brings
+// it under INT32_MAX; channel 0 keeps its scale and codes.
+TEST(FitInt16InputBound, WidensOnlyTheChannelsWhoseBiasOverflowsInt32) {
+  const std::vector<float> w = {0.5f, -0.25f, 0.125f, 0.0625f, 1e-4f, -2e-4f, 5e-5f, 1e-4f};
+  const std::vector<float> bias = {0.1f, 3.0f};
+  const float input_scale = 10.0f / 32767.0f;
+  ChannelQuantized cq = QuantizeWeightsPerChannel(w, 2);
+  const ChannelQuantized before = cq;
+  const auto bound = [&](size_t c) {
+    const std::vector<int32_t> b = QuantizeBias(bias, input_scale, cq.scales);
+    int64_t sum = 0;
+    for (size_t i = 0; i < 4; ++i) sum += std::abs(int{cq.values[c * 4 + i]});
+    return sum * 32768 + std::abs(int64_t{b[c]});
+  };
+  EXPECT_GT(bound(1), int64_t{std::numeric_limits<int32_t>::max()});
+  EXPECT_EQ(FitInt16InputBound(w, bias, input_scale, cq), 1);
+  EXPECT_EQ(cq.scales[0], before.scales[0]);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(cq.values[i], before.values[i]);
+  EXPECT_GT(cq.scales[1], before.scales[1]);
+  EXPECT_LE(bound(1), int64_t{std::numeric_limits<int32_t>::max()});
+  EXPECT_GT(bound(1), int64_t{std::numeric_limits<int32_t>::max()} / 2);  // no wider than needed
+  EXPECT_EQ(FitInt16InputBound(w, bias, input_scale, cq), 0);  // already fits
 }
 
 TEST(MakeRequantizer, ApproximatesTheRealMultiplier) {

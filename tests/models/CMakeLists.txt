@@ -31,6 +31,18 @@ if(TARGET sqhoi_model_edge_trained)
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
            --max-mepe-increase-mm 0.5 --max-theta-error 0.15 --max-joint-error-mm 6)
   set_tests_properties(parity_edge_trained PROPERTIES LABELS "models;parity" TIMEOUT 600)
+  # The same checkpoint with the 16x8 backbone (int16 activations from conv1 to the mean;
+  # docs/parity.md): the whole int16 conv path on the trained model. Measured on the S0
+  # split: agreement 286 / 288 / 281 (action / verb / noun), action drop 0.69 points,
+  # MEPE +0.04 mm, theta max error 0.12, joints 2.2 mm mean. Regression bounds, not issue 8's targets.
+  set(trained_16x8_parity --synth-test 288 --max-action-top1-drop 1.5 --min-top1-agreement 0.97)
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+    set(trained_16x8_parity --synth-test 36 --max-action-top1-drop 3 --min-top1-agreement 0.9)
+  endif()
+  add_test(NAME parity_edge_trained_16x8 COMMAND sqhoi-parity --model edge_trained_16x8 ${trained_16x8_parity}
+           --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained_16x8.json --show 0
+           --max-mepe-increase-mm 0.5 --max-theta-error 0.15 --max-joint-error-mm 6)
+  set_tests_properties(parity_edge_trained_16x8 PROPERTIES LABELS "models;parity" TIMEOUT 600)
   # The main job end to end on a few frames: overlays, strip and latency plot written.
   set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_smoke)
   add_test(NAME demo_edge_trained COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:sqhoi-demo> -DDIR=${demo_dir}

@@ -6,7 +6,7 @@
 set(bench_includes "")
 set(bench_entries "")
 set(bench_targets "")
-foreach(name edge edge_trained paper)
+foreach(name edge edge_trained edge_trained_16x8 paper)
   if(TARGET sqhoi_model_${name})
     string(APPEND bench_includes "#include \"${name}_model.hpp\"\n")
     string(APPEND bench_entries "      {\"${name}\", &sqhoi_models::${name}::plan},\n")
