@@ -238,8 +238,8 @@ class Lowerer {
     const Subgraph& sg = g_.temporal;
     if (sg.inputs.empty()) throw std::runtime_error("lower: temporal subgraph has no input");
     const TensorInfo& clip = g_.tensor(sg.inputs[0]);
-    p_.clip_input = NewTensor(clip.name, Region::kArena, sqhoi::DType::kInt8, ToShape(clip.shape, clip.name),
-                              p_.tensors[p_.frame_output].q);  // ring rows are copied verbatim
+    p_.clip_input = NewTensor(clip.name, Region::kArena, p_.tensors[p_.frame_output].dtype,
+                              ToShape(clip.shape, clip.name), p_.tensors[p_.frame_output].q);  // ring rows are copied verbatim
     RecordFacts(p_.clip_input, clip.name, false);
     index_[clip.name] = p_.clip_input;
     first_[p_.clip_input] = last_[p_.clip_input] = step_;
@@ -280,8 +280,16 @@ class Lowerer {
     }
   }
 
+  // int16 for a residual stream, and for an Add or Concat that reads an int16
+  // tensor (the 16x8 backbone's int16 frame features and their sums with the PE).
   sqhoi::DType OutputType(const Node& n) const {
-    return int16_outputs_.count(n.output) ? sqhoi::DType::kInt16 : sqhoi::DType::kInt8;
+    if (int16_outputs_.count(n.output)) return sqhoi::DType::kInt16;
+    if (std::holds_alternative<AddOp>(n.op) || std::holds_alternative<ConcatOp>(n.op))
+      for (const std::string& in : n.inputs) {
+        const auto it = index_.find(in);
+        if (it != index_.end() && p_.tensors[it->second].dtype == sqhoi::DType::kInt16) return sqhoi::DType::kInt16;
+      }
+    return sqhoi::DType::kInt8;
   }
 
   // conv (no activation) -> Add(+ReLU) becomes one ConvOp with the residual
@@ -455,10 +463,12 @@ class Lowerer {
     const Shape& s = p_.tensors[m.input].shape;
     const int64_t cols = s.dims[s.rank - 1];
     const int64_t rows = s.elements() / cols;
-    const QuantParams out_q = Calibrated(n.output);
+    // A backbone mean (the frame features) has the backbone's type; others are int8.
+    const bool backbone = in_frame_;
+    const QuantParams out_q = backbone ? BackboneCalibrated(n.output) : Calibrated(n.output);
     // The kernel divides the sum by rows itself (plan v2).
     m.scale = MakeRequantizer(static_cast<double>(p_.tensors[m.input].q.scale) / out_q.scale, "mean '" + n.output + "'");
-    m.output = Output(n.output, out_q, true, rows * cols);
+    m.output = Output(n.output, out_q, true, rows * cols, backbone ? BackboneType() : sqhoi::DType::kInt8);
     p_.means.push_back(m);
     EmitOp(OpKind::kMeanRows, p_.means.size() - 1, n.output);
   }
@@ -468,17 +478,20 @@ class Lowerer {
     if (w.shape.size() != 2) throw std::runtime_error("lower: linear weight '" + w.name + "' must be [out, in]");
     const int32_t out_f = w.shape[0];
     LinearOp_ l;
-    l.input = In(n, 0);
+    l.input = In(n, 0, true);  // int16: 16x8 (the int16 frame features)
+    const bool int16_input = p_.tensors[l.input].dtype == sqhoi::DType::kInt16;
     const QuantParams in_q = p_.tensors[l.input].q;
     const sqhoi::DType out_type = opt_.int16_linears.count(n.output) ? sqhoi::DType::kInt16 : sqhoi::DType::kInt8;
     const QuantParams out_q = Calibrated(n.output, out_type);
-    const ChannelQuantized cq = QuantizeWeightsPerChannel(Data(n, 1), out_f);
+    ChannelQuantized cq = QuantizeWeightsPerChannel(Data(n, 1), out_f);
     const std::vector<float> bf = n.inputs.size() > 2 ? Data(n, 2) : std::vector<float>(out_f, 0.0f);
+    if (int16_input) FitInt16InputBound(Data(n, 1), bf, in_q.scale, cq);
     const std::string module = ModuleOf(w.name);
     l.weights = Blob(w.name, sqhoi::DType::kInt8, ToShape(w.shape, w.name), cq.values.data(),
                      static_cast<int64_t>(cq.values.size()));
     RecordWeightFacts(l.weights, Data(n, 1), cq);
     const std::vector<int32_t> bias = QuantizeBias(bf, in_q.scale, cq.scales);
+    if (int16_input) CheckInt16InputBound(cq.values, bias, out_f, n.output);
     l.bias = Blob(n.inputs.size() > 2 ? n.inputs[2] : module + ".bias", sqhoi::DType::kInt32, MakeShape(out_f), bias.data(), out_f * 4);
     l.requant_offset = p_.blob.AppendVector(ChannelRequantizers(in_q.scale, cq.scales, out_q.scale));
     l.act = out_type == sqhoi::DType::kInt16

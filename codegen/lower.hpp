@@ -51,11 +51,12 @@ struct LowerOptions {
   // are centimetres of wrist translation. Only int16-capable readers allowed.
   std::set<std::string> int16_linears;
   // 16x8 backbone: every backbone activation after the int8 frame (conv
-  // outputs, residual sums, max pool) is int16 (symmetric, its calibrated
-  // range widened by int16_backbone_headroom); the weights stay int8 and the
-  // mean over pixels writes the int8 frame features, so the ring and the
-  // temporal modules are unchanged. Needs fuse_residuals (the backbone's
-  // Adds carry a ReLU, which an int16 Add does not fuse).
+  // outputs, residual sums, max pool, the mean = the frame features) is int16
+  // (symmetric, its calibrated range widened by int16_backbone_headroom); the
+  // weights stay int8. The ring and the clip input hold int16 features; the
+  // temporal Linears that read them take int16 inputs, and an Add or Concat
+  // that reads them writes int16. Needs fuse_residuals (the backbone's Adds
+  // carry a ReLU, which an int16 Add does not fuse).
   bool int16_backbone = false;
   // Calibration clips are few; test frames exceed their ranges, and at 1.0x
   // int16 saturation costs more than the finer step gains (fake_quant_sim.py:

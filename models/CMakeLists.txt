@@ -73,6 +73,7 @@ if(SQHOI_DESKTOP)
   # tools (sqhoi-parity --model NAME), e.g. the S1/S2 trainings of docs/parity.md.
   set(SQHOI_EXTRA_TRAINED "" CACHE STRING
       "NAME=DIR;...: checkpoint directories (model.safetensors, config.json) packaged like edge_trained")
+  option(SQHOI_EXTRA_TRAINED_16X8 "Also package each SQHOI_EXTRA_TRAINED checkpoint with the 16x8 backbone, as NAME_16x8" OFF)
   foreach(entry ${SQHOI_EXTRA_TRAINED})
     if(NOT entry MATCHES "^([A-Za-z_][A-Za-z0-9_]*)=(.+)$")
       message(FATAL_ERROR "SQHOI_EXTRA_TRAINED: '${entry}' is not NAME=DIR with NAME a C++ identifier")
@@ -87,6 +88,11 @@ if(SQHOI_DESKTOP)
     sqhoi_add_trained_model(${extra_name} ${extra_dir})
     set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                  "${extra_name}|sqhoi_model_${extra_name}|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
+    if(SQHOI_EXTRA_TRAINED_16X8)
+      sqhoi_add_trained_model(${extra_name}_16x8 ${extra_dir} INT16_BACKBONE)
+      set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
+                   "${extra_name}_16x8|sqhoi_model_${extra_name}_16x8|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
+    endif()
   endforeach()
 endif()
 

@@ -294,7 +294,7 @@ Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
 
 int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
 
-// 16x8 convolutions have no packed layout (kernels::Conv2dPacked runs them unpacked).
+// 16x8 convolutions and linears have no packed layout (kernels::Conv2dPacked runs them unpacked).
 bool PackableConv(const Plan& p, const ConvOp& c) {
   return p.tensors[c.input].dtype == DType::kInt8 && p.tensors[c.output].dtype == DType::kInt8;
 }
@@ -307,7 +307,8 @@ int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant)
     if (PackableConv(plan, plan.convs[i]))
       bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
   for (int32_t i = 0; i < plan.linears.size; ++i)
-    bytes += Align64(
+    if (plan.tensors[plan.linears[i].input].dtype == DType::kInt8)
+      bytes += Align64(
         kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
   return bytes;
 }
@@ -342,6 +343,10 @@ Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buff
   }
   for (int32_t i = 0; i < p.linears.size; ++i) {
     const LinearOp& l = p.linears[i];
+    if (p.tensors[l.input].dtype != DType::kInt8) {  // 16x8: no packed layout
+      entries[p.convs.size + i] = kernels::PackedConv2dFilter{};
+      continue;
+    }
     SQHOI_RETURN_IF_ERROR(
         pack(l.weights, LinearAsFilter(p.tensors[l.weights].shape), l.bias, l.input, entries[p.convs.size + i]));
   }

@@ -266,11 +266,15 @@ bool Overlap(int64_t a, int64_t a_bytes, int64_t b, int64_t b_bytes) { return a 
 Status CheckIo(const Plan& p) {
   const ModelConfig& c = p.config;
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, p.frame_input, true, DType::kInt8, "plan: frame_input index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, p.frame_output, true, DType::kInt8, "plan: frame_output index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, p.clip_input, true, DType::kInt8, "plan: clip_input index"));
+  // Frame features int8, or int16 (16x8 backbone, symmetric); the clip input has their type.
+  SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, p.frame_output, true, "plan: frame_output index"));
+  SQHOI_RETURN_IF_ERROR(CheckIndex(p, p.clip_input, true, T(p, p.frame_output).dtype, "plan: clip_input index (frame_output's dtype)"));
+  if (T(p, p.frame_output).dtype == DType::kInt16 && T(p, p.frame_output).q.zero_point != 0)
+    return Invalid("plan: int16 frame features need zero point 0", 0, T(p, p.frame_output).q.zero_point);
   if (!(T(p, p.frame_input).shape == MakeShape(c.image_height, c.image_width, 3)))
     return Invalid("plan: frame_input must be [H, W, 3]", int64_t{c.image_height} * c.image_width * 3, T(p, p.frame_input).bytes);
-  if (T(p, p.frame_output).bytes != c.d_model) return Invalid("plan: frame_output must be int8 [d]", c.d_model, T(p, p.frame_output).bytes);
+  if (T(p, p.frame_output).shape.elements() != c.d_model)
+    return Invalid("plan: frame_output must be [d]", c.d_model, T(p, p.frame_output).shape.elements());
   if (!(T(p, p.clip_input).shape == MakeShape(c.frames, c.d_model))) return Invalid("plan: clip_input must be [T, d]");
   const QuantParams &fq = T(p, p.frame_output).q, &cq = T(p, p.clip_input).q;
   if (fq.scale != cq.scale || fq.zero_point != cq.zero_point) return Invalid("plan: clip_input quant != frame_output quant");
@@ -292,7 +296,9 @@ Status CheckIo(const Plan& p) {
 
 Status CheckRing(const Plan& p) {
   if (p.ring_offset < 0 || p.ring_offset % kPlanAlignment != 0) return Invalid("plan: ring offset not 64-byte aligned", 0, p.ring_offset);
-  if (p.ring_slot_bytes < p.config.d_model) return Invalid("plan: ring slot bytes below d", p.config.d_model, p.ring_slot_bytes);
+  const int64_t feature_bytes = p.frame_output >= 0 && p.frame_output < p.tensors.size ? T(p, p.frame_output).bytes : 0;
+  if (p.ring_slot_bytes < feature_bytes || p.ring_slot_bytes < p.config.d_model)
+    return Invalid("plan: ring slot bytes below the frame feature's bytes", feature_bytes, p.ring_slot_bytes);
   const int64_t ring_bytes = int64_t{p.config.frames} * p.ring_slot_bytes;
   if (p.ring_offset + ring_bytes > p.arena_bytes) return Invalid("plan: ring outside the arena", p.arena_bytes, p.ring_offset + ring_bytes);
   for (int32_t i = 0; i < p.tensors.size; ++i) {

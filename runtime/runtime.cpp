@@ -96,17 +96,31 @@ Status Runtime::push_frame(const ImageView& image) {
   SQHOI_RETURN_IF_ERROR(RunFramePlan(image));
   const int64_t slot = count_ % plan_->config.frames;
   std::memcpy(arena_ + plan_->ring_offset + slot * plan_->ring_slot_bytes,
-              ArenaBytes(*plan_, arena_, plan_->frame_output), static_cast<size_t>(plan_->config.d_model));
+              ArenaBytes(*plan_, arena_, plan_->frame_output), static_cast<size_t>(FeatureBytes()));
   ++count_;
   return Status::Ok();
 }
 
-Status Runtime::run_frame(const ImageView& image, int8_t* feature) {
+DType Runtime::feature_dtype() const {
+  return plan_ != nullptr ? plan_->tensors[plan_->frame_output].dtype : DType::kInt8;
+}
+
+int64_t Runtime::FeatureBytes() const { return plan_->tensors[plan_->frame_output].bytes; }
+
+Status Runtime::RunFrameInto(const ImageView& image, void* feature, DType dtype) {
   SQHOI_RETURN_IF_ERROR(CheckImage(image));
   if (feature == nullptr) return Invalid("run_frame: feature buffer is null");
+  if (dtype != feature_dtype())
+    return Invalid("run_frame: the feature buffer's type is not the package's feature_dtype()",
+                   static_cast<int64_t>(feature_dtype()), static_cast<int64_t>(dtype));
   SQHOI_RETURN_IF_ERROR(RunFramePlan(image));
-  std::memcpy(feature, ArenaBytes(*plan_, arena_, plan_->frame_output), static_cast<size_t>(plan_->config.d_model));
+  std::memcpy(feature, ArenaBytes(*plan_, arena_, plan_->frame_output), static_cast<size_t>(FeatureBytes()));
   return Status::Ok();
+}
+
+Status Runtime::run_frame(const ImageView& image, int8_t* feature) { return RunFrameInto(image, feature, DType::kInt8); }
+Status Runtime::run_frame(const ImageView& image, int16_t* feature) {
+  return RunFrameInto(image, feature, DType::kInt16);
 }
 
 Status Runtime::CheckResult(const Result* result) const {
@@ -127,9 +141,9 @@ Status Runtime::CheckResult(const Result* result) const {
 Status Runtime::RunClipPlan(int32_t valid, Result* result) {
   // Rows valid..T-1 are padding: real 0, masked as keys by the plan.
   const TensorDesc& clip = plan_->tensors[plan_->clip_input];
-  const int64_t d = plan_->config.d_model;
-  std::memset(ArenaBytes(*plan_, arena_, plan_->clip_input) + valid * d, clip.q.zero_point,
-              static_cast<size_t>((plan_->config.frames - valid) * d));
+  const int64_t row = FeatureBytes();  // int16 features have zero point 0: zero bytes
+  std::memset(ArenaBytes(*plan_, arena_, plan_->clip_input) + valid * row, clip.q.zero_point,
+              static_cast<size_t>((plan_->config.frames - valid) * row));
   SQHOI_RETURN_IF_ERROR(RunOps(plan_->clip_ops, valid, true));
   return WriteResult(*plan_, arena_, valid, result);
 }
@@ -140,24 +154,34 @@ Status Runtime::infer(Result* result) {
   if (count_ == 0) return Precondition("infer: no frame pushed since Init or reset");
   const int32_t valid = valid_frames();
   const int32_t frames = plan_->config.frames;
-  const int64_t d = plan_->config.d_model, slot_bytes = plan_->ring_slot_bytes;
+  const int64_t row = FeatureBytes(), slot_bytes = plan_->ring_slot_bytes;
   uint8_t* clip = ArenaBytes(*plan_, arena_, plan_->clip_input);
   const uint8_t* ring = arena_ + plan_->ring_offset;
   // Oldest present frame first: slots (count - valid + i) mod T.
   for (int32_t i = 0; i < valid; ++i) {
     const int64_t slot = (count_ - valid + i) % frames;
-    std::memcpy(clip + i * d, ring + slot * slot_bytes, static_cast<size_t>(d));
+    std::memcpy(clip + i * row, ring + slot * slot_bytes, static_cast<size_t>(row));
   }
   return RunClipPlan(valid, result);
 }
 
-Status Runtime::infer_clip(const int8_t* features, int32_t valid, Result* result) {
+Status Runtime::InferClipFrom(const void* features, DType dtype, int32_t valid, Result* result) {
   if (plan_ == nullptr) return Precondition("runtime: infer_clip before Init");
   SQHOI_RETURN_IF_ERROR(CheckResult(result));
   if (features == nullptr) return Invalid("infer_clip: features is null");
+  if (dtype != feature_dtype())
+    return Invalid("infer_clip: the features' type is not the package's feature_dtype()",
+                   static_cast<int64_t>(feature_dtype()), static_cast<int64_t>(dtype));
   if (valid < 1 || valid > plan_->config.frames) return Invalid("infer_clip: valid not in 1..T", plan_->config.frames, valid);
-  std::memcpy(ArenaBytes(*plan_, arena_, plan_->clip_input), features, static_cast<size_t>(valid * plan_->config.d_model));
+  std::memcpy(ArenaBytes(*plan_, arena_, plan_->clip_input), features, static_cast<size_t>(valid * FeatureBytes()));
   return RunClipPlan(valid, result);
+}
+
+Status Runtime::infer_clip(const int8_t* features, int32_t valid, Result* result) {
+  return InferClipFrom(features, DType::kInt8, valid, result);
+}
+Status Runtime::infer_clip(const int16_t* features, int32_t valid, Result* result) {
+  return InferClipFrom(features, DType::kInt16, valid, result);
 }
 
 }  // namespace sqhoi

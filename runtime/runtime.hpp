@@ -75,10 +75,16 @@ class Runtime {
   // Forgets all frames (the ring is not cleared: count 0 makes it unread).
   Status reset();
 
-  // Offline path (tests, tools): the frame plan into `feature` (int8 [d]) without
-  // touching the ring, and the clip plan on `features` (int8 [valid, d], oldest first).
+  // Offline path (tests, tools): the frame plan into `feature` ([d]) without
+  // touching the ring, and the clip plan on `features` ([valid, d], oldest
+  // first), in the package's feature type (feature_dtype(): int8, or int16
+  // for a 16x8 backbone); the other type's overload returns kInvalidArgument.
   Status run_frame(const ImageView& image, int8_t* feature);
+  Status run_frame(const ImageView& image, int16_t* feature);
   Status infer_clip(const int8_t* features, int32_t valid, Result* result);
+  Status infer_clip(const int16_t* features, int32_t valid, Result* result);
+  // The frame feature's type (DType::kInt8 before Init).
+  DType feature_dtype() const;
 
   void set_observer(OpObserver observer) { observer_ = observer; }
 
@@ -101,6 +107,9 @@ class Runtime {
   Status CheckImage(const ImageView& image) const;
   Status RunFramePlan(const ImageView& image);
   Status RunClipPlan(int32_t valid, Result* result);
+  Status RunFrameInto(const ImageView& image, void* feature, DType dtype);
+  Status InferClipFrom(const void* features, DType dtype, int32_t valid, Result* result);
+  int64_t FeatureBytes() const;  // one frame's feature: d * dtype bytes
   Status RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan);
   Status CheckResult(const Result* result) const;
 

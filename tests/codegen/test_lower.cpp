@@ -394,6 +394,83 @@ TEST_F(LowerTest, Int16BackboneWithoutFusedResidualsIsAClearError) {
   }
 }
 
+// A 16x8 backbone without feat_proj (backbone width = d_model): the frame
+// features themselves are int16, so are the ring, the clip input and the
+// memory + PE sum; the temporal Linears read them as int16. The streaming
+// path (push_frame + infer) and the offline path (run_frame + infer_clip,
+// int16 overloads) give the same result; the int8 overloads refuse.
+TEST(LowerInt16Features, RingAndClipInputAreInt16AndBothRuntimePathsAgree) {
+  std::string json = testing::TinyConfigJson();
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"\"d_model\": 16", "\"d_model\": 64"},
+                                 {"[4, 8, 8, 12]", "[4, 8, 8, 64]"}})
+    json.replace(json.find(from), from.size(), to);
+  const Config config = ParseConfig(json, "tiny64_no_proj.json");
+  ASSERT_FALSE(config.has_feat_proj());
+  const Graph graph = BuildGraph(config, testing::RandomCheckpoint(config, 5));
+  FloatExecutor executor(graph);
+  auto source = OpenClipSource("synthetic:3:9", config.frames, config.image_size);
+  const Observations obs = Calibrate(executor, *source, nullptr);
+  LowerOptions o;
+  o.name = "tiny";
+  o.config = ToModelConfig(config);
+  o.hand_model = LoadHandModel(std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json");
+  o.int16_backbone = true;
+  const Package p = Lower(graph, obs, o);
+  const sqhoi::Status valid = sqhoi::ValidatePlan(p.View());
+  ASSERT_TRUE(valid.ok()) << valid.message;
+  EXPECT_FALSE(CheckPlanDataflow(p.View()).has_value());
+  EXPECT_EQ(p.tensors[p.frame_output].dtype, sqhoi::DType::kInt16);
+  EXPECT_EQ(p.tensors[p.clip_input].dtype, sqhoi::DType::kInt16);
+  EXPECT_GE(p.ring_slot_bytes, 2 * config.d_model);
+  bool int16_linear_input = false;
+  for (const auto& l : p.linears) int16_linear_input |= p.tensors[l.input].dtype == sqhoi::DType::kInt16;
+  EXPECT_TRUE(int16_linear_input);
+  for (size_t t = 0; t < p.tensors.size(); ++t)
+    if (p.facts[t].name == "geo_decoder.memory_pe") EXPECT_EQ(p.tensors[t].dtype, sqhoi::DType::kInt16);
+
+  sqhoi::Plan plan = p.View();
+  std::vector<uint8_t> blob(p.blob.bytes().size() + 64), arena(static_cast<size_t>(plan.arena_bytes) + 64);
+  const auto aligned = [](std::vector<uint8_t>& v) {
+    return reinterpret_cast<uint8_t*>((reinterpret_cast<uintptr_t>(v.data()) + 63) / 64 * 64);
+  };
+  std::copy(p.blob.bytes().begin(), p.blob.bytes().end(), aligned(blob));
+  plan.blob = aligned(blob);
+  Runtime rt;
+  ASSERT_TRUE(rt.Init(plan, aligned(arena), plan.arena_bytes).ok());
+  ASSERT_EQ(rt.feature_dtype(), sqhoi::DType::kInt16);
+  const CalibrationClip clip = SyntheticClip(6, 1, config.frames, config.image_size);
+  const int32_t size = config.image_size;
+  const size_t frame_bytes = static_cast<size_t>(size) * size * 3;
+  const auto image = [&](int32_t f) {
+    return ImageView{clip.frames.data() + f * frame_bytes, size, size, int64_t{size} * 3};
+  };
+  std::vector<int16_t> features(static_cast<size_t>(config.frames) * config.d_model);
+  int8_t narrow[64];
+  EXPECT_EQ(rt.run_frame(image(0), narrow).code, StatusCode::kInvalidArgument);
+  for (int32_t f = 0; f < clip.valid; ++f)
+    ASSERT_TRUE(rt.run_frame(image(f), features.data() + static_cast<size_t>(f) * config.d_model).ok());
+  Result offline;
+  ASSERT_TRUE(rt.infer_clip(features.data(), clip.valid, &offline).ok());
+  Result refused;
+  EXPECT_EQ(rt.infer_clip(reinterpret_cast<const int8_t*>(features.data()), clip.valid, &refused).code,
+            StatusCode::kInvalidArgument);
+  ASSERT_TRUE(rt.reset().ok());
+  for (int32_t f = 0; f < clip.valid; ++f) ASSERT_TRUE(rt.push_frame(image(f)).ok());
+  Result streamed;
+  ASSERT_TRUE(rt.infer(&streamed).ok());
+  for (int32_t i = 0; i < o.config.actions; ++i) EXPECT_EQ(offline.action_logits[i], streamed.action_logits[i]) << i;
+  for (int i = 0; i < sqhoi::kThetaSize; ++i) EXPECT_EQ(offline.theta_raw[i], streamed.theta_raw[i]) << i;
+
+  // Against the float graph: the int16 features track it better than int8 ones.
+  auto replay = OpenClipSource("synthetic:2:9", config.frames, config.image_size);
+  const auto wide = SimulateQuantized(p, executor, *replay, 2);
+  o.int16_backbone = false;
+  auto replay2 = OpenClipSource("synthetic:2:9", config.frames, config.image_size);
+  const auto narrow_errors = SimulateQuantized(Lower(graph, obs, o), executor, *replay2, 2);
+  ASSERT_TRUE(wide.count("backbone.features") && narrow_errors.count("backbone.features"));
+  EXPECT_GT(wide.at("backbone.features").sqnr_db, narrow_errors.at("backbone.features").sqnr_db + 3.0);
+}
+
 // Split token rows (GraphOptions): the token row and the other rows of each
 // encoder stream get their own scales; the per-part LayerNorm outputs take the
 // joining concat's params (the concat is a copy). The plan validates, replays

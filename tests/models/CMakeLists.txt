@@ -31,10 +31,11 @@ if(TARGET sqhoi_model_edge_trained)
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained.json --show 0
            --max-mepe-increase-mm 0.5 --max-theta-error 0.15 --max-joint-error-mm 6)
   set_tests_properties(parity_edge_trained PROPERTIES LABELS "models;parity" TIMEOUT 600)
-  # The same checkpoint with the 16x8 backbone (int16 activations from conv1 to the mean;
-  # docs/parity.md): the whole int16 conv path on the trained model. Measured on the S0
-  # split: agreement 286 / 288 / 281 (action / verb / noun), action drop 0.69 points,
-  # MEPE +0.04 mm, theta max error 0.12, joints 2.2 mm mean. Regression bounds, not issue 8's targets.
+  # The same checkpoint with the 16x8 backbone (int16 activations from conv1 to the int16
+  # frame features, int16 ring; docs/parity.md): the int16 conv and int16-input Linear paths
+  # on the trained model. Measured on the S0 split: agreement 286 / 285 / 286 (action / verb /
+  # noun), action drop 0.69 points, MEPE +0.05 mm, theta max error 0.12, joints 2.1 mm mean.
+  # Regression bounds, not issue 8's targets.
   set(trained_16x8_parity --synth-test 288 --max-action-top1-drop 1.5 --min-top1-agreement 0.97)
   if(CMAKE_BUILD_TYPE STREQUAL "Debug")
     set(trained_16x8_parity --synth-test 36 --max-action-top1-drop 3 --min-top1-agreement 0.9)

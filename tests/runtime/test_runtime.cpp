@@ -330,7 +330,13 @@ TEST(Runtime, InferRejectsMissingFramesNullResultAndSmallBuffers) {
   f.result.joints = nullptr;
   EXPECT_EQ(f.rt.infer_clip(feat, 0, &f.result).code, StatusCode::kInvalidArgument);
   EXPECT_EQ(f.rt.infer_clip(feat, kTinyT + 1, &f.result).code, StatusCode::kInvalidArgument);
-  EXPECT_EQ(f.rt.infer_clip(nullptr, 1, &f.result).code, StatusCode::kInvalidArgument);
+  EXPECT_EQ(f.rt.infer_clip(static_cast<const int8_t*>(nullptr), 1, &f.result).code, StatusCode::kInvalidArgument);
+  // The tiny package's features are int8: the int16 overloads name the type mismatch.
+  ASSERT_EQ(f.rt.feature_dtype(), DType::kInt8);
+  const int16_t feat16[kTinyT * kTinyD] = {};
+  const Status wrong = f.rt.infer_clip(feat16, 1, &f.result);
+  EXPECT_EQ(wrong.code, StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(wrong.message).find("feature_dtype"), std::string::npos) << wrong.message;
 }
 
 }  // namespace

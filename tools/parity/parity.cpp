@@ -198,7 +198,10 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       throw std::runtime_error("parity: clip " + clip.name + " does not match the model's T and image size");
     report.clip_names.push_back(clip.name);
     std::vector<float> features(static_cast<size_t>(c.frames) * c.d_model, 0.0f);  // padding: real 0
-    std::vector<int8_t> qfeatures(static_cast<size_t>(c.frames) * c.d_model, 0);
+    // The package's feature type: int8, or int16 (16x8 backbone, zero point 0).
+    const bool wide_features = rt.feature_dtype() == DType::kInt16;
+    std::vector<int8_t> qfeatures(wide_features ? 0 : static_cast<size_t>(c.frames) * c.d_model, 0);
+    std::vector<int16_t> qfeatures16(wide_features ? static_cast<size_t>(c.frames) * c.d_model : 0, 0);
     for (int32_t f = 0; f < clip.valid; ++f) {
       TensorValues floats;
       const std::vector<float> feat = exec.RunFrame(clip.frame(f), static_cast<size_t>(frame_bytes),
@@ -207,15 +210,21 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
                                                     });
       std::copy(feat.begin(), feat.end(), features.begin() + static_cast<ptrdiff_t>(f) * c.d_model);
       taps.values.clear();
-      Check(rt.run_frame({clip.frame(f), c.image_width, c.image_height, int64_t{c.image_width} * 3, PixelFormat::kRGB8},
-                         qfeatures.data() + static_cast<ptrdiff_t>(f) * c.d_model),
+      const ImageView image{clip.frame(f), c.image_width, c.image_height, int64_t{c.image_width} * 3, PixelFormat::kRGB8};
+      const ptrdiff_t row = static_cast<ptrdiff_t>(f) * c.d_model;
+      Check(wide_features ? rt.run_frame(image, qfeatures16.data() + row) : rt.run_frame(image, qfeatures.data() + row),
             "parity: run_frame " + clip.name);
       Compare(floats, taps, &report.frame_tensors, &unmatched);
     }
 
     if (float_features)
-      for (size_t i = 0; i < static_cast<size_t>(clip.valid) * c.d_model; ++i)
-        qfeatures[i] = codegen::QuantizeValue(features[i], plan.tensors[plan.clip_input].q);
+      for (size_t i = 0; i < static_cast<size_t>(clip.valid) * c.d_model; ++i) {
+        const QuantParams& q = plan.tensors[plan.clip_input].q;
+        if (wide_features)
+          qfeatures16[i] = static_cast<int16_t>(std::clamp(std::lround(features[i] / q.scale), -32767L, 32767L));
+        else
+          qfeatures[i] = codegen::QuantizeValue(features[i], q);
+      }
     const codegen::TensorMap temporal = exec.RunTemporal(features, clip.valid);
     taps.values.clear();
     Result r;
@@ -223,7 +232,8 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
     r.hand_params_capacity = static_cast<int64_t>(hand.size());
     r.joints = joints.data();
     r.joints_capacity = static_cast<int64_t>(joints.size());
-    Check(rt.infer_clip(qfeatures.data(), clip.valid, &r), "parity: infer " + clip.name);
+    Check(wide_features ? rt.infer_clip(qfeatures16.data(), clip.valid, &r) : rt.infer_clip(qfeatures.data(), clip.valid, &r),
+          "parity: infer " + clip.name);
     Compare(temporal, taps, &report.clip_tensors, &unmatched);
 
     const float* q_logits[3] = {r.action_logits, r.verb_logits, r.noun_logits};
