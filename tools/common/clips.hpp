@@ -54,7 +54,7 @@ struct SynthDatasetSpec {
   std::string config;  // config.json
   // Defaults: the dataset models/train_edge.sh trains the committed checkpoint on.
   uint64_t seed = 1;
-  int32_t train_per_action = 150, test_per_action = 8;
+  int32_t train_per_action = 250, test_per_action = 8;
 };
 std::vector<Clip> RenderSynthTestClips(const SynthDatasetSpec& spec, int32_t count);
 

@@ -209,8 +209,11 @@ double Percentile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
   CLI::App app{"sqhoi-demo: stream a clip through the int8 runtime, printing per-frame predictions and latency"};
-  const bool have_trained = sqhoi::tools::FindModel("edge_trained") != nullptr;
-  std::string model = have_trained ? "edge_trained" : "edge", clip_file, video;
+  // The trained checkpoint's 16x8 package (the one that meets the parity targets,
+  // docs/parity.md), else its all-int8 package, else the random-weight edge package.
+  std::string model = "edge", clip_file, video;
+  for (const char* preferred : {"edge_trained", "edge_trained_16x8"})
+    if (sqhoi::tools::FindModel(preferred) != nullptr) model = preferred;
   int clip_case = 0, frames = 0, action = -1;
   uint64_t seed = 0;
   std::string overlay_dir;
