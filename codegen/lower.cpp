@@ -459,7 +459,7 @@ class Lowerer {
 
   void Lower(const Node& n, const MeanOp&) {
     sqhoi::MeanRowsOp m;
-    m.input = In(n, 0, opt_.int16_backbone);  // 16x8: int16 pixels -> the int8 features
+    m.input = In(n, 0, opt_.int16_backbone);  // 16x8: int16 pixels -> int16 frame features
     const Shape& s = p_.tensors[m.input].shape;
     const int64_t cols = s.dims[s.rank - 1];
     const int64_t rows = s.elements() / cols;
