@@ -105,6 +105,9 @@ ConvFn Int16InputConvFor(KernelVariant v) {
     case KernelVariant::kAvx2: return simd::Conv2dInt16Avx2;
     case KernelVariant::kAvx512Vnni: return simd::Conv2dInt16Avx512Vnni;
 #endif
+#if defined(SQHOI_NEON_KERNELS)
+    case KernelVariant::kNeonDot: return simd::Conv2dInt16NeonDot;
+#endif
     default: return nullptr;
   }
 }

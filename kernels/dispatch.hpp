@@ -68,8 +68,8 @@ Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<c
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual* residual,
               TensorView<int8_t> output, const ParallelFor* parallel = nullptr);
 // 16x8 (ref::Conv2d's int16 overloads): an int16 input runs the int16-input
-// variants (AVX-512 VNNI vpdpwssd, AVX2 vpmaddwd; NEON: the reference); an
-// int8 input with an int16 output runs the int8 variants.
+// variants (AVX-512 VNNI vpdpwssd, AVX2 vpmaddwd, NEON SMLAL); an int8 input
+// with an int16 output runs the int8 variants.
 Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
               TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Conv2dResidual16* residual,
               TensorView<int16_t> output, const ParallelFor* parallel = nullptr);

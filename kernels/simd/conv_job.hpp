@@ -73,9 +73,9 @@ void Conv2dAvx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 void Conv2dNeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 
 // The same contract for a job with an int16 input (input16): AVX-512 VNNI
-// multiplies int16 pairs with vpdpwssd, AVX2 with vpmaddwd. NEON has no
-// int16-input variant yet (the scalar reference runs).
+// multiplies int16 pairs with vpdpwssd, AVX2 with vpmaddwd, NEON with SMLAL.
 void Conv2dInt16Avx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 void Conv2dInt16Avx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
+void Conv2dInt16NeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end);
 
 }  // namespace sqhoi::simd
