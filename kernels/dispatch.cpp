@@ -414,9 +414,13 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
   return Status::Ok();
 }
 
-Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
-                    const ParallelFor* parallel) {
+namespace {
+
+// An int8 input over the VNNI packed filter, int8 or int16 output (16x8 stem).
+template <typename TOut>
+Status Conv2dPackedInt8Input(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                             const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
+                             TensorView<TOut> output, const ParallelFor* parallel) {
   if (quant.input_zero_point != filter.input_zero_point)
     return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
                          filter.input_zero_point, quant.input_zero_point);
@@ -442,9 +446,23 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
   return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
 }
 
+}  // namespace
+
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
+                    const ParallelFor* parallel) {
+  return Conv2dPackedInt8Input(params, quant, input, filter, residual, output, parallel);
+}
+
+Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
+                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
+                    const ParallelFor* parallel) {
+  return Conv2dPackedInt8Input(params, quant, input, filter, residual, output, parallel);
+}
+
 namespace {
 
-// 16x8 convolutions have no packed layout yet: the unpacked variants on the original filter.
+// int16-input convolutions have no packed layout yet: the unpacked variants on the original filter.
 template <typename TIn, typename TOut>
 Status Conv2dPackedUnpacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
                             const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
@@ -457,11 +475,6 @@ Status Conv2dPackedUnpacked(const Conv2dParams& params, const Conv2dQuant& quant
 
 }  // namespace
 
-Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-                    const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
-                    const ParallelFor* parallel) {
-  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
-}
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
                     const ParallelFor* parallel) {

@@ -129,7 +129,9 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel = nullptr);
-// The 16x8 forms have no packed layout yet: Conv2d on the original filter.
+// 16x8: an int8 input with an int16 output (the stem) runs the packed
+// microkernel too; an int16 input has no packed layout yet (Conv2d on the
+// original filter).
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
                     const ParallelFor* parallel = nullptr);

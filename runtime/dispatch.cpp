@@ -294,10 +294,9 @@ Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
 
 int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
 
-// 16x8 convolutions and linears have no packed layout (kernels::Conv2dPacked runs them unpacked).
-bool PackableConv(const Plan& p, const ConvOp& c) {
-  return p.tensors[c.input].dtype == DType::kInt8 && p.tensors[c.output].dtype == DType::kInt8;
-}
+// Convs and linears with an int16 input have no packed layout (kernels::Conv2dPacked
+// runs them unpacked); an int8 input with an int16 output is packed.
+bool PackableConv(const Plan& p, const ConvOp& c) { return p.tensors[c.input].dtype == DType::kInt8; }
 
 }  // namespace
 

@@ -48,8 +48,17 @@ inline constexpr int64_t kAccumulatorMax = std::numeric_limits<int32_t>::max();
 // every layer of the model (largest sum |w| about 57,000 of 65,535).
 inline constexpr int64_t kInt16InputMaxAbs = 32768;
 constexpr int64_t Int16InputAccumulatorBound(const int8_t* weights, int64_t depth, int32_t bias) {
+  // Runs on every 16x8 call: int32 partial sums (<= 128 * 2^20 per chunk) keep it vectorizable.
   int64_t sum = 0;
-  for (int64_t k = 0; k < depth; ++k) sum += weights[k] < 0 ? -int64_t{weights[k]} : int64_t{weights[k]};
+  for (int64_t k0 = 0; k0 < depth; k0 += int64_t{1} << 20) {
+    const int64_t k1 = depth - k0 < (int64_t{1} << 20) ? depth : k0 + (int64_t{1} << 20);
+    int32_t part = 0;
+    for (int64_t k = k0; k < k1; ++k) {
+      const int32_t w = weights[k];
+      part += w < 0 ? -w : w;
+    }
+    sum += part;
+  }
   return sum * kInt16InputMaxAbs + (bias < 0 ? -int64_t{bias} : int64_t{bias});
 }
 

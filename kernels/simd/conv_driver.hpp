@@ -44,9 +44,11 @@ void PrepareBlock(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, Chann
       blk.bias_corr[i] = blk.multiplier[i] = blk.left_shift[i] = blk.right_shift[i] = 0;
       continue;
     }
-    const int8_t* w = j.filter + int64_t{c0 + i} * depth;
     int64_t sum_w = 0;
-    for (int32_t t = 0; t < depth; ++t) sum_w += w[t];
+    if (factor != 0) {  // ISAs that store x - zp (AVX2, int16 inputs) need no correction
+      const int8_t* w = j.filter + int64_t{c0 + i} * depth;
+      for (int32_t t = 0; t < depth; ++t) sum_w += w[t];
+    }
     const int64_t bias = j.bias != nullptr ? j.bias[c0 + i] : 0;
     // |bias| + |factor * sum_w| <= the validated accumulator bound < 2^31.
     blk.bias_corr[i] = static_cast<int32_t>(bias - factor * sum_w);

@@ -129,9 +129,16 @@ inline void Store16(const ConvJob& j, const GroupConstants& g, int b, __m512i ac
                                                   _mm512_load_si512(g.right_shift + lane),
                                                   _mm512_load_si512(g.right_mask + lane));
   x = ClampAddZeroPoint16(x, j.output_zero_point, j.min, j.max);
-  if (j.residual.input != nullptr)
-    x = ResidualAdd16(x, _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, j.residual.input + offset)), j.residual);
-  _mm_mask_storeu_epi8(j.output + offset, m, _mm512_cvtepi32_epi8(x));
+  if (j.residual.input != nullptr || j.residual.input16 != nullptr) {
+    const __m512i r = j.residual.input != nullptr
+                          ? _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, j.residual.input + offset))
+                          : _mm512_cvtepi16_epi32(_mm256_maskz_loadu_epi16(m, j.residual.input16 + offset));
+    x = ResidualAdd16(x, r, j.residual);
+  }
+  if (j.output16 != nullptr)  // int16 output (16x8 stem); min/max are within int16
+    _mm256_mask_storeu_epi16(j.output16 + offset, m, _mm512_cvtepi32_epi16(x));
+  else
+    _mm_mask_storeu_epi8(j.output + offset, m, _mm512_cvtepi32_epi8(x));
 }
 
 // One tile: `pixels` (<= 6) real pixels from p0, channels c0.. (kBlocks x 16).
