@@ -416,32 +416,33 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
 
 namespace {
 
-// An int8 input over the VNNI packed filter, int8 or int16 output (16x8 stem).
-template <typename TOut>
-Status Conv2dPackedInt8Input(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-                             const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
-                             TensorView<TOut> output, const ParallelFor* parallel) {
+// The VNNI packed microkernel for an int8 input (int8 or int16 output: the 16x8
+// stem); int16 inputs have no packed layout yet and run the unpacked variants
+// on the original filter, as does any other variant.
+template <typename TIn, typename TOut>
+Status Conv2dPackedOn(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
+                      const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
+                      TensorView<TOut> output, const ParallelFor* parallel) {
   if (quant.input_zero_point != filter.input_zero_point)
     return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
                          filter.input_zero_point, quant.input_zero_point);
-  const int64_t depth = int64_t{filter.filter.shape[1]} * filter.filter.shape[2] * filter.filter.shape[3];
-  const bool packed_path = filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
-                           ActiveKernelVariant() == filter.variant && depth <= simd::kMaxDepth;
 #if defined(SQHOI_X86_KERNELS)
-  if (packed_path) {
-    SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter.filter, filter.bias, residual, output));
-    simd::PackedConvJob job;
-    job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
-    job.weights = filter.weights;
-    job.bias_corr = filter.bias_corr;
-    PixelTasks tasks;
-    tasks.packed = simd::Conv2dAvx512VnniPacked, tasks.packed_job = &job;
-    constexpr int64_t kTile = 6;  // the microkernel's pixel tile: ranges stay whole tiles
-    RunOverPixels(parallel, int64_t{output.shape[0]} * output.shape[1] * output.shape[2], kTile, tasks);
-    return Status::Ok();
+  if constexpr (sizeof(TIn) == 1) {
+    const int64_t depth = int64_t{filter.filter.shape[1]} * filter.filter.shape[2] * filter.filter.shape[3];
+    if (filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
+        ActiveKernelVariant() == filter.variant && depth <= simd::kMaxDepth) {
+      SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter.filter, filter.bias, residual, output));
+      simd::PackedConvJob job;
+      job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
+      job.weights = filter.weights;
+      job.bias_corr = filter.bias_corr;
+      PixelTasks tasks;
+      tasks.packed = simd::Conv2dAvx512VnniPacked, tasks.packed_job = &job;
+      constexpr int64_t kTile = 6;  // the microkernel's pixel tile: ranges stay whole tiles
+      RunOverPixels(parallel, int64_t{output.shape[0]} * output.shape[1] * output.shape[2], kTile, tasks);
+      return Status::Ok();
+    }
   }
-#else
-  (void)packed_path;
 #endif
   return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
 }
@@ -451,39 +452,22 @@ Status Conv2dPackedInt8Input(const Conv2dParams& params, const Conv2dQuant& quan
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel) {
-  return Conv2dPackedInt8Input(params, quant, input, filter, residual, output, parallel);
+  return Conv2dPackedOn(params, quant, input, filter, residual, output, parallel);
 }
-
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
                     const ParallelFor* parallel) {
-  return Conv2dPackedInt8Input(params, quant, input, filter, residual, output, parallel);
+  return Conv2dPackedOn(params, quant, input, filter, residual, output, parallel);
 }
-
-namespace {
-
-// int16-input convolutions have no packed layout yet: the unpacked variants on the original filter.
-template <typename TIn, typename TOut>
-Status Conv2dPackedUnpacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
-                            const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
-                            TensorView<TOut> output, const ParallelFor* parallel) {
-  if (quant.input_zero_point != filter.input_zero_point)
-    return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
-                         filter.input_zero_point, quant.input_zero_point);
-  return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
-}
-
-}  // namespace
-
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual16* residual, TensorView<int16_t> output,
                     const ParallelFor* parallel) {
-  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
+  return Conv2dPackedOn(params, quant, input, filter, residual, output, parallel);
 }
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
                     const ParallelFor* parallel) {
-  return Conv2dPackedUnpacked(params, quant, input, filter, residual, output, parallel);
+  return Conv2dPackedOn(params, quant, input, filter, residual, output, parallel);
 }
 
 Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,

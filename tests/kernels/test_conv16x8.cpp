@@ -21,6 +21,7 @@
 #include "kernels/ref/pool.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tests/kernels/variant_test.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 
 namespace sqhoi::kernels {
@@ -253,15 +254,7 @@ TEST(Conv2d16x8, ReferenceRejectsNonzeroInt16ZeroPointPadValuesAndTheChannelBoun
   EXPECT_TRUE(at.ok()) << at.message;
 }
 
-class Variant16x8 : public ::testing::TestWithParam<KernelVariant> {
- protected:
-  void SetUp() override {
-    if (!KernelVariantSupported(GetParam()))
-      GTEST_SKIP() << KernelVariantName(GetParam()) << " is not built into this binary or not supported by this CPU";
-    ASSERT_TRUE(SetKernelVariant(GetParam()).ok());
-  }
-  void TearDown() override { ResetKernelVariant(); }
-};
+class Variant16x8 : public testing_util::KernelVariantTest {};
 
 // kernels::Conv2d on 1 and 3 threads and Conv2dPacked (which runs the
 // unpacked variants for 16x8) all equal ref::Conv2d.
@@ -392,14 +385,8 @@ TEST_P(Variant16x8, FullyConnectedInt16InputMatchesReference) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllVariants, Variant16x8,
-                         ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
-                                           KernelVariant::kNeonDot),
-                         [](const ::testing::TestParamInfo<KernelVariant>& info) {
-                           std::string name = KernelVariantName(info.param);
-                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllVariants, Variant16x8, testing_util::AllKernelVariants(),
+                         testing_util::KernelVariantParamName);
 
 TEST(Pool16x8, MaxPoolKeepsInt16ExtremesAndPaddingNeverWins) {
   const std::vector<int16_t> x = {-32768, -32768, -32768, -32767, 32767, 5, -1, 0, 12};  // 3x3x1

@@ -23,6 +23,7 @@
 #include "kernels/ref/softmax_params.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tests/kernels/variant_test.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 
 namespace sqhoi::kernels {
@@ -32,16 +33,7 @@ using testing_util::RandomInt8;
 using testing_util::RandomZeroPoint;
 using testing_util::Uniform;
 
-class Variant : public ::testing::TestWithParam<KernelVariant> {
- protected:
-  void SetUp() override {
-    if (!KernelVariantSupported(GetParam()))
-      GTEST_SKIP() << KernelVariantName(GetParam()) << " is not built into this binary or not supported by this CPU";
-    ASSERT_TRUE(SetKernelVariant(GetParam()).ok());
-    ASSERT_EQ(ActiveKernelVariant(), GetParam());
-  }
-  void TearDown() override { ResetKernelVariant(); }
-};
+class Variant : public testing_util::KernelVariantTest {};
 
 struct ConvCase {
   int32_t n = 1, h = 1, w = 1, cin = 1, cout = 1, kh = 1, kw = 1, stride_h = 1, stride_w = 1;
@@ -971,14 +963,8 @@ TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
   EXPECT_STREQ(sg.message, sw.message);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllVariants, Variant,
-                         ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
-                                           KernelVariant::kNeonDot),
-                         [](const ::testing::TestParamInfo<KernelVariant>& info) {
-                           std::string name = KernelVariantName(info.param);
-                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllVariants, Variant, testing_util::AllKernelVariants(),
+                         testing_util::KernelVariantParamName);
 
 TEST(KernelVariantSelection, ScalarIsAlwaysSupportedAndTheBestIsSupported) {
   EXPECT_TRUE(KernelVariantSupported(KernelVariant::kScalar));

@@ -1,0 +1,40 @@
+// The fixture and parameters of the per-variant kernel tests (test_variants,
+// test_conv16x8): each test runs once per kernels::KernelVariant with that
+// variant active, skipped with the reason where this build or CPU lacks it.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "kernels/dispatch.hpp"
+
+namespace testing_util {
+
+class KernelVariantTest : public ::testing::TestWithParam<sqhoi::kernels::KernelVariant> {
+ protected:
+  void SetUp() override {
+    using namespace sqhoi::kernels;
+    if (!KernelVariantSupported(GetParam()))
+      GTEST_SKIP() << KernelVariantName(GetParam()) << " is not built into this binary or not supported by this CPU";
+    ASSERT_TRUE(SetKernelVariant(GetParam()).ok());
+    ASSERT_EQ(ActiveKernelVariant(), GetParam());
+  }
+  void TearDown() override { sqhoi::kernels::ResetKernelVariant(); }
+};
+
+inline auto AllKernelVariants() {
+  using sqhoi::kernels::KernelVariant;
+  return ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
+                           KernelVariant::kNeonDot);
+}
+
+// "neon-dot" -> "neondot": gtest parameter names are identifiers.
+inline std::string KernelVariantParamName(const ::testing::TestParamInfo<sqhoi::kernels::KernelVariant>& info) {
+  std::string name = sqhoi::kernels::KernelVariantName(info.param);
+  name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+  return name;
+}
+
+}  // namespace testing_util
