@@ -1,6 +1,6 @@
 #include "runtime/postprocess.hpp"
 
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/geometry/hand_model.hpp"
 #include "runtime/geometry/superquadric.hpp"
 

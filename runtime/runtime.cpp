@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/postprocess.hpp"
 
 namespace sqhoi {

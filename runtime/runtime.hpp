@@ -94,7 +94,7 @@ class Runtime {
   void set_parallel_for(const kernels::ParallelFor& parallel) { parallel_ = parallel; }
   // Optional, after Init: every conv filter and linear weight matrix repacked for the active kernel
   // variant into `buffer` (64-byte aligned, >= PackedConvFiltersBytes(plan,
-  // ActiveKernelVariant()), runtime/dispatch.hpp) and used from then on;
+  // ActiveKernelVariant()), runtime/op_runner.hpp) and used from then on;
   // Init forgets it. nullptr: back to the plan's filters.
   Status set_packed_filters(void* buffer, int64_t bytes);
   bool initialized() const { return plan_ != nullptr; }

@@ -7,16 +7,16 @@
 #include <set>
 #include <string>
 
-#include "codegen/calibration.hpp"
-#include "codegen/config.hpp"
-#include "codegen/emit.hpp"
-#include "codegen/graph_builder.hpp"
-#include "codegen/lower.hpp"
-#include "codegen/model_info.hpp"
-#include "codegen/plan_dataflow.hpp"
-#include "codegen/quant_sim.hpp"
+#include "codegen/quantize/calibration.hpp"
+#include "codegen/io/config.hpp"
+#include "codegen/emit/emit.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
+#include "codegen/lower/lower.hpp"
+#include "codegen/io/model_info.hpp"
+#include "codegen/plan/plan_dataflow.hpp"
+#include "codegen/sim/quant_sim.hpp"
 #include "runtime/plan_check.hpp"
-#include "codegen/safetensors.hpp"
+#include "codegen/io/safetensors.hpp"
 
 namespace {
 

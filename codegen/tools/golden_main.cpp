@@ -10,8 +10,8 @@
 #include <exception>
 #include <random>
 
-#include "codegen/golden.hpp"
-#include "codegen/graph_builder.hpp"
+#include "codegen/float_reference/golden.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
 #include "sqhoi_generated/hand_model_data.hpp"
 
 int main(int argc, char** argv) {

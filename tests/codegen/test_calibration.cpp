@@ -1,12 +1,12 @@
 // Calibration sources: seeded synthetic clips, fixture files, videos, errors.
-#include "codegen/calibration.hpp"
+#include "codegen/quantize/calibration.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <opencv2/videoio.hpp>
 
-#include "codegen/load_error.hpp"
+#include "codegen/io/load_error.hpp"
 
 namespace sqhoi::codegen {
 namespace {

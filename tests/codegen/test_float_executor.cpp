@@ -4,8 +4,8 @@
 #include <cmath>
 #include <set>
 
-#include "codegen/float_executor.hpp"
-#include "codegen/graph_builder.hpp"
+#include "codegen/float_reference/float_executor.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
 #include "test_util.hpp"
 
 namespace sqhoi::codegen {

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "codegen/golden.hpp"
-#include "codegen/graph_builder.hpp"
+#include "codegen/float_reference/golden.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
 #include "sqhoi_generated/hand_model_data.hpp"
 #include "test_util.hpp"
 

@@ -5,15 +5,15 @@
 #include <cmath>
 #include <set>
 
-#include "codegen/calibration.hpp"
-#include "codegen/emit.hpp"
-#include "codegen/graph_builder.hpp"
-#include "codegen/lower.hpp"
-#include "codegen/model_info.hpp"
-#include "codegen/plan_dataflow.hpp"
-#include "codegen/quant_sim.hpp"
+#include "codegen/quantize/calibration.hpp"
+#include "codegen/emit/emit.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
+#include "codegen/lower/lower.hpp"
+#include "codegen/io/model_info.hpp"
+#include "codegen/plan/plan_dataflow.hpp"
+#include "codegen/sim/quant_sim.hpp"
 #include "kernels/dispatch.hpp"
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/runtime.hpp"
 #include "runtime/plan_check.hpp"
 #include "test_util.hpp"

@@ -1,4 +1,4 @@
-#include "codegen/memory_plan.hpp"
+#include "codegen/plan/memory_plan.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "codegen/output_files.hpp"
+#include "codegen/io/output_files.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "codegen/quantize.hpp"
+#include "codegen/quantize/quantize.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <vector>
 #include <random>
 
-#include "codegen/observers.hpp"
+#include "codegen/quantize/observers.hpp"
 
 namespace sqhoi::codegen {
 namespace {

@@ -6,10 +6,10 @@
 #include <random>
 #include <string>
 
-#include "codegen/checkpoint.hpp"
-#include "codegen/config.hpp"
-#include "codegen/load_error.hpp"
-#include "codegen/safetensors.hpp"
+#include "codegen/io/checkpoint.hpp"
+#include "codegen/io/config.hpp"
+#include "codegen/io/load_error.hpp"
+#include "codegen/io/safetensors.hpp"
 
 namespace sqhoi::codegen::testing {
 

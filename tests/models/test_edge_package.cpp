@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "edge_model.hpp"
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/plan_check.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 #include "tests/models/package_helpers.hpp"

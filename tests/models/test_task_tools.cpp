@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "codegen/config.hpp"
-#include "codegen/graph_builder.hpp"
-#include "codegen/safetensors.hpp"
+#include "codegen/io/config.hpp"
+#include "codegen/float_reference/graph_builder.hpp"
+#include "codegen/io/safetensors.hpp"
 #include "runtime/plan.hpp"
 #include "tools/common/model_registry.hpp"
 #include "tools/common/clips.hpp"

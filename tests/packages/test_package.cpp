@@ -6,7 +6,7 @@
 #include <vector>
 
 #include SQHOI_PACKAGE_HEADER
-#include "codegen/plan_dataflow.hpp"
+#include "codegen/plan/plan_dataflow.hpp"
 #include "runtime/plan_check.hpp"
 #include "runtime/runtime.hpp"
 

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "kernels/ref/softmax_params.hpp"
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 
 namespace sqhoi {
 namespace {

@@ -8,7 +8,7 @@
 #include <set>
 #include <string>
 
-#include "codegen/safetensors.hpp"
+#include "codegen/io/safetensors.hpp"
 #include "runtime/geometry/evaluate.hpp"
 #include "sqhoi_generated/hand_model_data.hpp"
 #include "tools/synth/families.hpp"

@@ -21,7 +21,7 @@
 #include <optional>
 #include <vector>
 
-#include "codegen/config.hpp"
+#include "codegen/io/config.hpp"
 #include "runtime/runtime.hpp"
 #include "tools/common/clips.hpp"
 #include "tools/common/model_registry.hpp"

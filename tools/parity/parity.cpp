@@ -8,9 +8,9 @@
 #include <set>
 #include <stdexcept>
 
-#include "codegen/float_executor.hpp"
-#include "codegen/quantize.hpp"
-#include "runtime/dispatch.hpp"
+#include "codegen/float_reference/float_executor.hpp"
+#include "codegen/quantize/quantize.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/geometry/hand_model.hpp"
 #include "runtime/geometry/mesh.hpp"
 #include "runtime/postprocess.hpp"

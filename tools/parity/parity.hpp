@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "codegen/graph.hpp"
+#include "codegen/float_reference/graph.hpp"
 #include "runtime/plan.hpp"
 #include "tools/common/clips.hpp"
 

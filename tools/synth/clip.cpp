@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "codegen/safetensors.hpp"
+#include "codegen/io/safetensors.hpp"
 #include "tools/synth/synth.hpp"
 
 namespace sqhoi::synth {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "kernels/dispatch.hpp"
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 #include "runtime/runtime.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 #include "tools/bench/sqhoi_bench/bench_models.hpp"

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <ctime>
 
-#include "runtime/dispatch.hpp"
+#include "runtime/op_runner.hpp"
 
 namespace sqhoi::bench {
 

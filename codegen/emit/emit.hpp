@@ -1,0 +1,43 @@
+// Emission of a model package (docs/codegen.md): <name>_model.hpp (constexpr
+// sizes, IO quantization, plan()), <name>_model.cpp (the plan as constexpr
+// tables per runtime/plan.hpp), <name>_weights.bin + <name>_weights.S (the one
+// 64-byte-aligned read-only blob via .incbin) and <name>_report.{json,md}.
+// Output is a pure function of the Package: byte-identical on every run.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "codegen/plan/package.hpp"
+
+namespace sqhoi::codegen {
+
+// Per-tensor error of the quantized simulation against the float reference.
+struct TensorError {
+  double sqnr_db = 0.0;
+  double cosine = 0.0;
+  double max_abs = 0.0;
+};
+
+struct ReportExtras {
+  std::string observer;
+  std::string int16_streams;  // comma list of modules with an int16 residual stream, or "none"
+  std::string int16_linears;  // comma list of linear outputs that are int16, or "none"
+  bool split_token_rows = false;
+  bool int16_backbone = false;
+  std::string calibration;  // description of the calibration source
+  int64_t calibration_frames = 0;
+  std::map<std::string, TensorError> errors;  // by tensor name (may be empty)
+};
+
+// The generated files' text, by file name.
+std::map<std::string, std::string> RenderPackage(const Package& package, const ReportExtras& extras);
+
+// Renders and writes every file atomically into `out_dir` (created if missing).
+void WritePackage(const Package& package, const ReportExtras& extras, const std::filesystem::path& out_dir);
+
+// C++ identifier check for --name (letters, digits, underscore; not leading digit).
+bool IsValidPackageName(const std::string& name);
+
+}  // namespace sqhoi::codegen

@@ -1,0 +1,173 @@
+#include "codegen/io/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "codegen/io/load_error.hpp"
+
+namespace sqhoi::codegen {
+namespace {
+
+using nlohmann::json;
+
+class FieldReader {
+ public:
+  FieldReader(const json& root, std::string source) : root_(root), source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
+    throw LoadError(source_ + ": field '" + field + "': " + problem);
+  }
+
+  const json& Get(const std::string& field) {
+    seen_.insert(field);
+    auto it = root_.find(field);
+    if (it == root_.end()) Fail(field, "missing");
+    return *it;
+  }
+
+  int32_t Int(const json& v, const std::string& where, int32_t min_value) const {
+    if (!v.is_number_integer()) Fail(where, "expected an integer, found " + Kind(v));
+    const auto x = v.get<int64_t>();
+    if (x < min_value || x > std::numeric_limits<int32_t>::max())
+      Fail(where, "expected an integer >= " + std::to_string(min_value) + ", found " + v.dump());
+    return static_cast<int32_t>(x);
+  }
+  int32_t Int(const std::string& field, int32_t min_value) {
+    return Int(Get(field), field, min_value);
+  }
+
+  float Float(const json& v, const std::string& where) const {
+    if (!v.is_number()) Fail(where, "expected a number, found " + Kind(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || std::fabs(x) > std::numeric_limits<float>::max())
+      Fail(where, "not a finite float32: " + v.dump());
+    return static_cast<float>(x);
+  }
+  float PositiveFloat(const std::string& field) {
+    const float x = Float(Get(field), field);
+    if (!(x > 0.0f)) Fail(field, "expected > 0, found " + Get(field).dump());
+    return x;
+  }
+
+  const json& Array(const std::string& field, size_t size) {
+    const json& v = Get(field);
+    if (!v.is_array()) Fail(field, "expected an array, found " + Kind(v));
+    if (size != 0 && v.size() != size)
+      Fail(field, "expected " + std::to_string(size) + " elements, found " +
+                      std::to_string(v.size()));
+    return v;
+  }
+
+  std::string String(const json& v, const std::string& where) const {
+    if (!v.is_string()) Fail(where, "expected a string, found " + Kind(v));
+    const auto s = v.get<std::string>();
+    if (s.empty()) Fail(where, "empty string");
+    return s;
+  }
+
+  std::vector<std::string> Names(const std::string& field) {
+    const json& v = Array(field, 0);
+    if (v.empty()) Fail(field, "expected at least one name");
+    std::vector<std::string> names;
+    std::set<std::string> unique;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const std::string where = field + "[" + std::to_string(i) + "]";
+      names.push_back(String(v[i], where));
+      if (!unique.insert(names.back()).second) Fail(where, "duplicate name '" + names.back() + "'");
+    }
+    return names;
+  }
+
+  void RejectExtraFields() const {
+    for (auto it = root_.begin(); it != root_.end(); ++it)
+      if (!seen_.count(it.key())) Fail(it.key(), "unexpected field");
+  }
+
+  static std::string Kind(const json& v) { return v.type_name(); }
+
+ private:
+  const json& root_;
+  std::string source_;
+  std::set<std::string> seen_;
+};
+
+}  // namespace
+
+Config ParseConfig(const std::string& json_text, const std::string& source) {
+  json root;
+  try {
+    root = json::parse(json_text);
+  } catch (const json::exception& e) {
+    throw LoadError(source + ": invalid JSON: " + e.what());
+  }
+  if (!root.is_object()) throw LoadError(source + ": expected a JSON object at the top level");
+  FieldReader r(root, source);
+  Config c;
+  c.name = r.String(r.Get("name"), "name");
+  c.frames = r.Int("frames", 1);
+  c.window = r.Int("window", 1);
+  c.image_size = r.Int("image_size", 32);
+  for (const char* field : {"backbone_widths", "backbone_blocks"}) {
+    const json& v = r.Array(field, 4);
+    auto& dst = std::string(field) == "backbone_widths" ? c.backbone_widths : c.backbone_blocks;
+    for (size_t i = 0; i < 4; ++i)
+      dst[i] = r.Int(v[i], std::string(field) + "[" + std::to_string(i) + "]", 1);
+  }
+  for (const char* field : {"mean", "std"}) {
+    const json& v = r.Array(field, 3);
+    auto& dst = std::string(field) == "mean" ? c.mean : c.std;
+    for (size_t i = 0; i < 3; ++i) dst[i] = r.Float(v[i], std::string(field) + "[" + std::to_string(i) + "]");
+  }
+  for (size_t i = 0; i < 3; ++i)
+    if (!(c.std[i] > 0.0f)) r.Fail("std[" + std::to_string(i) + "]", "expected > 0");
+  c.d_model = r.Int("d_model", 1);
+  c.heads = r.Int("heads", 1);
+  c.ffn = r.Int("ffn", 1);
+  c.layers = r.Int("layers", 1);
+  c.layer_norm_eps = r.PositiveFloat("layer_norm_eps");
+  c.batch_norm_eps = r.PositiveFloat("batch_norm_eps");
+  c.verbs = r.Names("verbs");
+  c.nouns = r.Names("nouns");
+  const json& actions = r.Array("actions", 0);
+  if (actions.empty()) r.Fail("actions", "expected at least one action");
+  std::set<std::pair<int32_t, int32_t>> unique;
+  for (size_t i = 0; i < actions.size(); ++i) {
+    const std::string where = "actions[" + std::to_string(i) + "]";
+    if (!actions[i].is_array() || actions[i].size() != 2)
+      r.Fail(where, "expected [verb_index, noun_index], found " + actions[i].dump());
+    const int32_t verb = r.Int(actions[i][0], where + "[0]", 0);
+    const int32_t noun = r.Int(actions[i][1], where + "[1]", 0);
+    if (verb >= static_cast<int32_t>(c.verbs.size()))
+      r.Fail(where, "verb index " + std::to_string(verb) + " out of range (" +
+                        std::to_string(c.verbs.size()) + " verbs)");
+    if (noun >= static_cast<int32_t>(c.nouns.size()))
+      r.Fail(where, "noun index " + std::to_string(noun) + " out of range (" +
+                        std::to_string(c.nouns.size()) + " nouns)");
+    if (!unique.insert({verb, noun}).second) r.Fail(where, "duplicate action " + actions[i].dump());
+    c.actions.emplace_back(verb, noun);
+  }
+  r.RejectExtraFields();
+
+  if (c.frames % c.window != 0)
+    r.Fail("window", "frames " + std::to_string(c.frames) + " not divisible by window " +
+                         std::to_string(c.window));
+  if (c.d_model % c.heads != 0)
+    r.Fail("heads", "d_model " + std::to_string(c.d_model) + " not divisible by heads " +
+                        std::to_string(c.heads));
+  if (c.d_model % 2 != 0) r.Fail("d_model", "must be even (sine PE pairs)");
+  return c;
+}
+
+Config LoadConfig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LoadError(path + ": cannot open");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseConfig(text.str(), path);
+}
+
+}  // namespace sqhoi::codegen

@@ -1,0 +1,356 @@
+#include "runtime/op_runner.hpp"
+
+#include <cstring>
+
+#include "kernels/dispatch.hpp"
+#include "kernels/quant.hpp"
+#include "kernels/ref/conv2d.hpp"
+#include "kernels/ref/elementwise.hpp"
+#include "kernels/ref/fully_connected.hpp"
+#include "kernels/ref/layernorm.hpp"
+#include "kernels/ref/matmul.hpp"
+#include "kernels/ref/pool.hpp"
+#include "kernels/ref/softmax.hpp"
+
+namespace sqhoi {
+namespace {
+
+const int8_t* In8(const Plan& p, const uint8_t* arena, int16_t i) {
+  return reinterpret_cast<const int8_t*>(TensorBytes(p, arena, i));
+}
+int8_t* Out8(const Plan& p, uint8_t* arena, int16_t i) { return reinterpret_cast<int8_t*>(ArenaBytes(p, arena, i)); }
+const int16_t* In16(const Plan& p, const uint8_t* arena, int16_t i) {
+  return reinterpret_cast<const int16_t*>(TensorBytes(p, arena, i));
+}
+int16_t* Out16(const Plan& p, uint8_t* arena, int16_t i) { return reinterpret_cast<int16_t*>(ArenaBytes(p, arena, i)); }
+bool Wide(const Plan& p, int16_t i) { return p.tensors[i].dtype == DType::kInt16; }
+template <typename T>
+const T* Blob(const Plan& p, int64_t offset) {
+  return reinterpret_cast<const T*>(p.blob + offset);
+}
+
+int32_t Cols(const TensorDesc& t) { return t.shape.dims[t.shape.rank - 1]; }
+int32_t Rows(const TensorDesc& t) { return static_cast<int32_t>(t.shape.elements() / Cols(t)); }
+Shape Nhwc(const Shape& hwc) { return MakeShape(1, hwc[0], hwc[1], hwc[2]); }
+ref::ActivationRange Act(const ActRange& a) { return {a.min, a.max}; }
+
+TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias) {
+  if (bias == kNoTensor) return {};
+  return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
+}
+
+template <typename TIn, typename TOut>
+Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const ConvOp& c = p.convs[index];
+  const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
+  ref::Conv2dParams params;
+  params.stride_h = c.stride_h;
+  params.stride_w = c.stride_w;
+  params.padding = {c.pad_top, c.pad_left, c.pad_top, c.pad_left};
+  params.activation = Act(c.act);
+  ref::Conv2dQuant quant;
+  quant.input_zero_point = in.q.zero_point;
+  quant.output_zero_point = c.residual != kNoTensor ? c.conv_zero_point : out.q.zero_point;
+  quant.output_requant = Blob<Requantizer>(p, c.requant_offset);
+  quant.pad_values = c.pad_values_offset >= 0 ? Blob<int8_t>(p, c.pad_values_offset) : nullptr;
+  const TensorView<const TIn> input{reinterpret_cast<const TIn*>(TensorBytes(p, arena, c.input)), Nhwc(in.shape)};
+  const TensorView<TOut> output{reinterpret_cast<TOut*>(ArenaBytes(p, arena, c.output)), Nhwc(out.shape)};
+  ref::Conv2dResidualT<TOut> residual;
+  const ref::Conv2dResidualT<TOut>* fused = nullptr;
+  if (c.residual != kNoTensor) {
+    const TensorDesc& r = p.tensors[c.residual];
+    residual.input = {reinterpret_cast<const TOut*>(TensorBytes(p, arena, c.residual)), Nhwc(r.shape)};
+    residual.quant = {c.conv_zero_point, r.q.zero_point, out.q.zero_point, c.residual_left_shift,
+                      c.conv_scale, c.residual_scale, c.sum_scale};
+    fused = &residual;
+  }
+  if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
+    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], fused, output, context.parallel);
+  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
+                         output, context.parallel);
+}
+
+// int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
+Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const ConvOp& c = p.convs[index];
+  const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
+  if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
+                         : RunConvAs<int16_t, int8_t>(p, index, arena, context);
+  return out16 ? RunConvAs<int8_t, int16_t>(p, index, arena, context)
+               : RunConvAs<int8_t, int8_t>(p, index, arena, context);
+}
+
+Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
+  ref::MaxPool2dParams params;
+  params.filter_h = m.kernel_h;
+  params.filter_w = m.kernel_w;
+  params.stride_h = m.stride_h;
+  params.stride_w = m.stride_w;
+  params.padding = {m.pad_top, m.pad_left, m.pad_top, m.pad_left};
+  const Shape in = Nhwc(p.tensors[m.input].shape), out = Nhwc(p.tensors[m.output].shape);
+  if (Wide(p, m.input)) {
+    params.activation = ref::FullRange<int16_t>();
+    return kernels::MaxPool2d(params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
+  }
+  return kernels::MaxPool2d(params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
+}
+
+Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
+  const TensorDesc &x = p.tensors[a.input1], &y = p.tensors[a.input2], &out = p.tensors[a.output];
+  const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
+                            a.input1_scale, a.input2_scale, a.output_scale};
+  if (!Wide(p, a.output))
+    return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+                        {Out8(p, arena, a.output), out.shape});
+  // int16 residual stream (ValidatePlan allows exactly these input pairs).
+  const TensorView<int16_t> o{Out16(p, arena, a.output), out.shape};
+  if (Wide(p, a.input1) && Wide(p, a.input2))
+    return kernels::Add(quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
+  if (Wide(p, a.input1))
+    return kernels::AddMixed(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+                             {In8(p, arena, a.input2), out.shape}, o);
+  return kernels::AddMixed(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+                           {In8(p, arena, a.input2), out.shape}, o);
+}
+
+Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
+  const TensorDesc &in = p.tensors[m.input], &out = p.tensors[m.output];
+  const Shape in4 = in.shape.rank == 3 ? Nhwc(in.shape) : MakeShape(1, Rows(in), 1, Cols(in));
+  const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
+  const Shape out2 = MakeShape(1, Cols(in));
+  if (Wide(p, m.input) && Wide(p, m.output))
+    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
+  if (Wide(p, m.input))
+    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+  return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+}
+
+Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+  const LinearOp& l = p.linears[index];
+  const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
+  const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  if (Wide(p, l.input)) {  // 16x8
+    const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
+    if (Wide(p, l.output))
+      return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                     {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                   {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+  }
+  if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
+    return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                   {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                   {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+  if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
+    return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                         context.packed_linears[index],
+                                         {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+  return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                             {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                             {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+}
+
+Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
+  const TensorDesc& in = p.tensors[l.input];
+  ref::LayerNormParams params;
+  params.channels = Cols(in);
+  params.eps_term = l.eps_term;
+  params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
+  params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
+  if (Wide(p, l.input))
+    return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+}
+
+// One head at a time so scratch is one [Lq, Lk] score and probability matrix.
+template <typename Score, typename Prob>
+Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+  const TensorDesc &q = p.tensors[a.q], &k = p.tensors[a.k], &v = p.tensors[a.v], &out = p.tensors[a.output];
+  const int32_t lq = Rows(q), lk = Rows(k), d = Cols(q), dh = d / a.heads;
+  uint8_t* scratch = ArenaBytes(p, arena, a.scratch);
+  Score* scores = reinterpret_cast<Score*>(scratch);
+  const int64_t scores_count = int64_t{lq} * lk;
+  Prob* probs = reinterpret_cast<Prob*>(scratch + (scores_count * int64_t{sizeof(Score)} + 1) / 2 * 2);
+
+  ref::SoftmaxMask mask;
+  mask.valid_keys = VisibleKeys(a.mask, valid, lk);
+  mask.window = a.mask.kind == MaskKind::kBlock ? a.mask.window : 0;
+  const ref::SoftmaxParams softmax{a.softmax_logit_scale};
+  for (int32_t h = 0; h < a.heads; ++h) {
+    const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
+    const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
+    const ref::MatrixSlices<Score> sc{scores, scores_count, lk, 0, a.score_zero_point};
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
+    SQHOI_RETURN_IF_ERROR(kernels::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
+    const ref::MatrixSlices<const Prob> ph{probs, scores_count, lk, 0, 0};
+    const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
+    const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
+  }
+  return Status::Ok();
+}
+
+Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+  const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
+  if (wide_scores) {
+    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid)
+                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid);
+  }
+  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid)
+                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid);
+}
+
+// Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
+template <typename TIn, typename TOut>
+Status ConcatInput(const TensorDesc& in, const TensorDesc& out, const Requantizer& scale, const uint8_t* src,
+                   uint8_t* dst) {
+  const Shape flat = MakeShape(static_cast<int32_t>(in.shape.elements()));
+  if (sizeof(TIn) == sizeof(TOut) && in.q.scale == out.q.scale && in.q.zero_point == out.q.zero_point) {
+    std::memmove(dst, src, static_cast<size_t>(in.bytes));
+    return Status::Ok();
+  }
+  return ref::Requantize<TIn, TOut>({in.q.zero_point, out.q.zero_point, scale},
+                                    {reinterpret_cast<const TIn*>(src), flat}, {reinterpret_cast<TOut*>(dst), flat});
+}
+
+Status RunConcat(const Plan& p, const ConcatOp& c, uint8_t* arena) {
+  const TensorDesc& out = p.tensors[c.output];
+  uint8_t* dst = ArenaBytes(p, arena, c.output);
+  for (int i = 0; i < ConcatOp::kMaxInputs && c.inputs[i] != kNoTensor; ++i) {
+    const TensorDesc& in = p.tensors[c.inputs[i]];
+    const uint8_t* src = TensorBytes(p, arena, c.inputs[i]);
+    const Requantizer& s = c.input_scales[i];
+    if (!Wide(p, c.output))
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int8_t>(in, out, s, src, dst)));
+    else if (Wide(p, c.inputs[i]))
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int16_t, int16_t>(in, out, s, src, dst)));
+    else
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int16_t>(in, out, s, src, dst)));
+    dst += in.shape.elements() * DTypeBytes(out.dtype);
+  }
+  return Status::Ok();
+}
+
+template <typename TIn>
+Status RunLutOf(const Plan& p, const LutOp& l, const TIn* in, uint8_t* arena) {
+  const int8_t* table = Blob<int8_t>(p, l.table_offset);
+  int8_t* out = Out8(p, arena, l.output);
+  const int32_t n = static_cast<int32_t>(p.tensors[l.output].shape.elements());
+  if (l.channels == 1) return ref::TableLookup(table, {in, MakeShape(n)}, {out, MakeShape(n)});
+  for (int32_t i = 0; i < n; ++i)  // one table per channel: element by element
+    SQHOI_RETURN_IF_ERROR(ref::TableLookup(table + (i % l.channels) * 256, {in + i, MakeShape(1)}, {out + i, MakeShape(1)}));
+  return Status::Ok();
+}
+
+Status RunLut(const Plan& p, const LutOp& l, uint8_t* arena) {
+  if (Wide(p, l.input)) return RunLutOf(p, l, In16(p, arena, l.input), arena);
+  return RunLutOf(p, l, In8(p, arena, l.input), arena);
+}
+
+}  // namespace
+
+int16_t OpOutput(const Plan& p, const Op& op) {
+  switch (op.kind) {
+    case OpKind::kConv: return p.convs[op.index].output;
+    case OpKind::kMaxPool: return p.max_pools[op.index].output;
+    case OpKind::kAdd: return p.adds[op.index].output;
+    case OpKind::kMeanRows: return p.means[op.index].output;
+    case OpKind::kLinear: return p.linears[op.index].output;
+    case OpKind::kLayerNorm: return p.layer_norms[op.index].output;
+    case OpKind::kAttention: return p.attentions[op.index].output;
+    case OpKind::kConcat: return p.concats[op.index].output;
+    case OpKind::kLut: return p.luts[op.index].output;
+  }
+  return kNoTensor;
+}
+
+Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
+  switch (op.kind) {
+    case OpKind::kConv: return RunConv(p, op.index, arena, context);
+    case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
+    case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
+    case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
+    case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
+    case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
+    case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
+    case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
+    case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
+  }
+  return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
+}
+
+namespace {
+
+constexpr int64_t Align64(int64_t n) { return (n + 63) / 64 * 64; }
+
+bool InBlob(const Plan& p, int16_t tensor) { return tensor == kNoTensor || p.tensors[tensor].region != Region::kArena; }
+
+}  // namespace
+
+namespace {
+
+// A linear layer's [N][K] weights seen as the [N][1][1][K] filter of a 1x1 conv.
+Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
+
+int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
+
+// Convs and linears with an int16 input have no packed layout (kernels::Conv2dPacked
+// runs them unpacked); an int8 input with an int16 output is packed.
+bool PackableConv(const Plan& p, const ConvOp& c) { return p.tensors[c.input].dtype == DType::kInt8; }
+
+}  // namespace
+
+int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
+  int64_t bytes = Align64(int64_t{PackedEntries(plan)} * int64_t{sizeof(kernels::PackedConv2dFilter)});
+  for (int32_t i = 0; i < plan.convs.size; ++i)
+    if (PackableConv(plan, plan.convs[i]))
+      bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
+  for (int32_t i = 0; i < plan.linears.size; ++i)
+    if (plan.tensors[plan.linears[i].input].dtype == DType::kInt8)
+      bytes += Align64(
+        kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
+  return bytes;
+}
+
+Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
+                       const kernels::PackedConv2dFilter** packed) {
+  if (packed == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: null output");
+  const int64_t need = PackedConvFiltersBytes(p, variant);
+  if (buffer == nullptr || reinterpret_cast<uintptr_t>(buffer) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: buffer null or not 64-byte aligned");
+  if (buffer_bytes < need)
+    return Status::Error(StatusCode::kBufferTooSmall, "PackConvFilters: buffer smaller than PackedConvFiltersBytes",
+                         need, buffer_bytes);
+  auto* entries = static_cast<kernels::PackedConv2dFilter*>(buffer);
+  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{PackedEntries(p)} * int64_t{sizeof(*entries)});
+  const auto pack = [&](int16_t weights, const Shape& shape, int16_t bias, int16_t input, kernels::PackedConv2dFilter& e) {
+    e = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's weights
+    if (!InBlob(p, weights) || !InBlob(p, bias)) return Status::Ok();
+    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, shape);
+    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, weights), shape}, Bias(p, nullptr, bias),
+                                                    p.tensors[input].q.zero_point, next, bytes, &e));
+    next += Align64(bytes);
+    return Status::Ok();
+  };
+  for (int32_t i = 0; i < p.convs.size; ++i) {
+    const ConvOp& c = p.convs[i];
+    if (!PackableConv(p, c)) {
+      entries[i] = kernels::PackedConv2dFilter{};
+      continue;
+    }
+    SQHOI_RETURN_IF_ERROR(pack(c.weights, p.tensors[c.weights].shape, c.bias, c.input, entries[i]));
+  }
+  for (int32_t i = 0; i < p.linears.size; ++i) {
+    const LinearOp& l = p.linears[i];
+    if (p.tensors[l.input].dtype != DType::kInt8) {  // 16x8: no packed layout
+      entries[p.convs.size + i] = kernels::PackedConv2dFilter{};
+      continue;
+    }
+    SQHOI_RETURN_IF_ERROR(
+        pack(l.weights, LinearAsFilter(p.tensors[l.weights].shape), l.bias, l.input, entries[p.convs.size + i]));
+  }
+  *packed = entries;
+  return Status::Ok();
+}
+
+}  // namespace sqhoi
