@@ -368,7 +368,25 @@ void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const V
 
 int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter) {
   if (variant != KernelVariant::kAvx512Vnni || !ValidFilterShape(filter)) return 0;
+  // Deeper filters have no packed microkernel (they run the reference).
+  if (int64_t{filter[1]} * filter[2] * filter[3] > simd::kMaxDepth) return 0;
   return VnniSize(filter).Bytes();
+}
+
+Status PackedConv2dFilterAt(KernelVariant variant, const Shape& filter, TensorView<const int32_t> bias,
+                            int32_t input_zero_point, const void* packed, int64_t bytes, PackedConv2dFilter* out) {
+  if (out == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: null output");
+  const int64_t need = PackedConv2dFilterBytes(variant, filter);
+  if (need == 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: the variant has no packed layout for this shape");
+  if (bytes != need)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: bytes != PackedConv2dFilterBytes", need, bytes);
+  if (packed == nullptr || reinterpret_cast<uintptr_t>(packed) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: packed bytes null or not 64-byte aligned");
+  const int8_t* weights = static_cast<const int8_t*>(packed);
+  *out = PackedConv2dFilter{variant, {nullptr, filter}, bias, input_zero_point, weights,
+                            reinterpret_cast<const int32_t*>(weights + VnniSize(filter).WeightBytes())};
+  return Status::Ok();
 }
 
 Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
@@ -416,9 +434,22 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
 
 namespace {
 
+#if defined(SQHOI_X86_KERNELS)
+// The layout fixes the variant: a VNNI-packed filter runs its microkernel
+// wherever the CPU has VNNI, whatever ActiveKernelVariant() says. VNNI is
+// detection's first choice, so the cached best variant answers without cpuid.
+bool PackedLayoutRunsHere(const PackedConv2dFilter& filter, int64_t depth) {
+  return filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
+         BestKernelVariant() == KernelVariant::kAvx512Vnni && depth <= simd::kMaxDepth;
+}
+#endif
+
+constexpr Status NoOriginalFilter(const char* what) { return Status::Error(StatusCode::kUnsupported, what); }
+
 // The VNNI packed microkernel for an int8 input (int8 or int16 output: the 16x8
 // stem); int16 inputs have no packed layout yet and run the unpacked variants
-// on the original filter, as does any other variant.
+// on the original filter, as does a CPU without VNNI (with no original filter,
+// e.g. a package's in-place weights: kUnsupported).
 template <typename TIn, typename TOut>
 Status Conv2dPackedOn(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,
                       const PackedConv2dFilter& filter, const ref::Conv2dResidualT<TOut>* residual,
@@ -429,9 +460,10 @@ Status Conv2dPackedOn(const Conv2dParams& params, const Conv2dQuant& quant, Tens
 #if defined(SQHOI_X86_KERNELS)
   if constexpr (sizeof(TIn) == 1) {
     const int64_t depth = int64_t{filter.filter.shape[1]} * filter.filter.shape[2] * filter.filter.shape[3];
-    if (filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
-        ActiveKernelVariant() == filter.variant && depth <= simd::kMaxDepth) {
-      SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter.filter, filter.bias, residual, output));
+    if (PackedLayoutRunsHere(filter, depth)) {
+      // An int8 input's validation reads the filter's shape and only its data pointer's nullness.
+      const TensorView<const int8_t> shape_only{filter.weights, filter.filter.shape};
+      SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, shape_only, filter.bias, residual, output));
       simd::PackedConvJob job;
       job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
       job.weights = filter.weights;
@@ -444,6 +476,8 @@ Status Conv2dPackedOn(const Conv2dParams& params, const Conv2dQuant& quant, Tens
     }
   }
 #endif
+  if (filter.filter.data == nullptr)
+    return NoOriginalFilter("conv2d packed: this CPU cannot run the packed layout and there is no original filter");
   return kernels::Conv2d(params, quant, input, filter.filter, filter.bias, residual, output, parallel);
 }
 
@@ -470,9 +504,12 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
   return Conv2dPackedOn(params, quant, input, filter, residual, output, parallel);
 }
 
-Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
-                            TensorView<int8_t> output) {
+namespace {
+
+template <typename TOut>
+Status FullyConnectedPackedOn(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                              TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                              TensorView<TOut> output) {
   const Shape& f = weights.filter.shape;
   if (f.rank != 4 || f[1] != 1 || f[2] != 1)
     return Status::Error(StatusCode::kInvalidArgument, "fully connected packed: weights must be packed as [N][1][1][K]",
@@ -483,9 +520,10 @@ Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConne
                          quant.input_zero_point);
   const TensorView<const int8_t> weights2d{weights.filter.data, MakeShape(f[0], f[3])};
 #if defined(SQHOI_X86_KERNELS)
-  if (weights.weights != nullptr && weights.variant == KernelVariant::kAvx512Vnni &&
-      ActiveKernelVariant() == weights.variant && f[3] <= simd::kMaxDepth) {
-    SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights2d, weights.bias, output));
+  if (PackedLayoutRunsHere(weights, f[3])) {
+    // Validation reads the weights' shape and only their data pointer's nullness.
+    const TensorView<const int8_t> shape_only{weights.weights, weights2d.shape};
+    SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, shape_only, weights.bias, output));
     simd::PackedConvJob job;  // a 1x1 convolution over a [1][1][M][K] input
     job.conv.input = input.data;
     job.conv.in_w = input.shape[0], job.conv.in_c = input.shape[1];
@@ -494,14 +532,29 @@ Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConne
     job.conv.input_zero_point = quant.input_zero_point, job.conv.output_zero_point = quant.output_zero_point;
     job.conv.requant = &quant.output_requant[0].multiplier;
     job.conv.min = params.activation.min, job.conv.max = params.activation.max;
-    job.conv.output = output.data;
+    SetOutput(output.data, job.conv);
     job.weights = weights.weights;
     job.bias_corr = weights.bias_corr;
     simd::Conv2dAvx512VnniPacked(job, 0, input.shape[0]);
     return Status::Ok();
   }
 #endif
+  if (weights.filter.data == nullptr)
+    return NoOriginalFilter("fully connected packed: this CPU cannot run the packed layout and there are no original weights");
   return kernels::FullyConnected(params, quant, input, weights2d, weights.bias, output);
+}
+
+}  // namespace
+
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int8_t> output) {
+  return FullyConnectedPackedOn(params, quant, input, weights, output);
+}
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int16_t> output) {
+  return FullyConnectedPackedOn(params, quant, input, weights, output);
 }
 
 // ---- Attention matmuls -------------------------------------------------------

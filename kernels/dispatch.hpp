@@ -101,18 +101,22 @@ Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQu
 // the input zero point and bias folded in. Today only kAvx512Vnni has a
 // packed layout: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output channels
 // x 4 depth bytes per 64-byte vector, zero-padded) followed by int32
-// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. Other
-// variants (and the scalar fallback) use the original filter it points to.
+// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. The layout
+// fixes the variant: a packed filter runs its microkernel wherever the CPU
+// has it, whatever ActiveKernelVariant() says; elsewhere the original filter
+// it points to (if any) runs on the active variant.
 struct PackedConv2dFilter {
   KernelVariant variant = KernelVariant::kScalar;  // whose layout `weights` is in
-  TensorView<const int8_t> filter;                 // the OHWI original (validation, other variants)
+  TensorView<const int8_t> filter;                 // the OHWI original (data null: packed bytes only)
   TensorView<const int32_t> bias;                  // the original bias (data may be null)
   int32_t input_zero_point = 0;                    // folded into bias_corr
   const int8_t* weights = nullptr;                 // nullptr: no packed layout, the original is used
   const int32_t* bias_corr = nullptr;
 };
 
-// Bytes PackConv2dFilter needs for `variant` (0: that variant has no packed layout).
+// Bytes PackConv2dFilter needs for `variant` (0: that variant has no packed
+// layout for this shape: no layout at all, or K above the microkernel's 4608).
+// Constant for a shape, so codegen sizes a package's packed weights with it.
 int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter);
 
 // Packs `filter` (OHWI) and `bias` for `variant` into `buffer` (64-byte
@@ -122,9 +126,16 @@ int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter);
 Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
                         int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed);
 
-// Conv2d over a packed filter: the packed microkernel when `filter.variant`
-// is the active variant, else Conv2d on the original filter; bit-identical to
-// ref::Conv2d either way. quant.input_zero_point must be the packed one.
+// Bytes PackConv2dFilter wrote earlier (e.g. sqhoi-codegen into a package's
+// weights blob), read in place: `packed` (64-byte aligned) holds exactly
+// PackedConv2dFilterBytes(variant, filter) bytes. *out has no original filter
+// (filter.data null); `bias` (may be null) is the one folded in, for validation.
+Status PackedConv2dFilterAt(KernelVariant variant, const Shape& filter, TensorView<const int32_t> bias,
+                            int32_t input_zero_point, const void* packed, int64_t bytes, PackedConv2dFilter* out);
+
+// Conv2d over a packed filter: the packed microkernel wherever this CPU runs
+// `filter.variant`, else Conv2d on the original filter (none: kUnsupported);
+// bit-identical to ref::Conv2d either way. quant.input_zero_point must be the packed one.
 // `parallel` (optional) splits the output pixels into tasks.
 Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
                     const PackedConv2dFilter& filter, const Conv2dResidual* residual, TensorView<int8_t> output,
@@ -144,11 +155,15 @@ Status Conv2dPacked(const Conv2dParams& params, const Conv2dQuant& quant, Tensor
 
 // FullyConnected over weights [N][K] packed as a [N][1][1][K] conv filter
 // (PackConv2dFilter with quant.input_zero_point): the packed microkernel
-// over the M input rows when filter.variant is active, else FullyConnected
-// on the original weights; bit-identical to ref::FullyConnected either way.
+// over the M input rows wherever this CPU runs weights.variant, else
+// FullyConnected on the original weights (none: kUnsupported);
+// bit-identical to ref::FullyConnected either way. int8 or int16 output.
 Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
                             TensorView<const int8_t> input, const PackedConv2dFilter& weights,
                             TensorView<int8_t> output);
+Status FullyConnectedPacked(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
+                            TensorView<const int8_t> input, const PackedConv2dFilter& weights,
+                            TensorView<int16_t> output);
 
 // Attention matmuls: AVX-512 when kAvx512Vnni is active (AVX-512 BW inside),
 // for int16 A only with zero point 0 and within the stack limits of

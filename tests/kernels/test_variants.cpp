@@ -272,7 +272,8 @@ TEST_P(Variant, Conv2dPackedAcrossSuperTilesChannelGroupsAndThreadCounts) {
 }
 
 // A filter packed for AVX-512 VNNI still gives the reference bits when
-// another variant is active (it then runs on the original filter).
+// another variant is active: the layout fixes the variant, so it runs the
+// packed microkernel where the CPU has VNNI, else the original filter.
 TEST_P(Variant, Conv2dPackedForAnotherVariantFallsBackToTheOriginalFilter) {
   std::mt19937_64 rng(79);
   ConvCase c;
