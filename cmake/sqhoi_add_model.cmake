@@ -2,7 +2,7 @@
 #                 [NAME <package name>] [CALIBRATION <dir|video|synthetic:N[:SEED]>]
 #                 [OBSERVER minmax|percentile|mse] [INT16_STREAMS none|all|<module,...>]
 #                 [INT16_LINEARS none|<linear output,...>] [SPLIT_TOKEN_ROWS] [INT16_BACKBONE]
-#                 [SIM_CLIPS <n>] [DEPENDS <file or target>...])
+#                 [SIM_CLIPS <n>] [CODEGEN_TARGET <target>] [DEPENDS <file or target>...])
 # Runs sqhoi-codegen at build time into ${CMAKE_CURRENT_BINARY_DIR}/<lib>/ and
 # defines the static library <lib> (the plan + the .incbin weights blob) with
 # <name>_model.hpp on its include path. The package is regenerated when the
@@ -11,10 +11,13 @@
 # per-tensor errors; 0 skips it (the paper backbone on scalar kernels is slow).
 # INT16_STREAMS and INT16_LINEARS (default none) are sqhoi-codegen's
 # --int16-streams and --int16-linears, SPLIT_TOKEN_ROWS its --split-token-rows,
-# INT16_BACKBONE its --int16-backbone (docs/codegen.md).
+# INT16_BACKBONE its --int16-backbone, CODEGEN_TARGET (default portable) its
+# --target: portable, x86-avx512vnni, x86-avx2 or aarch64-dotprod
+# (docs/codegen.md; TARGET names the library). The library's
+# SQHOI_PACKAGE_TARGET property holds the codegen target.
 # Cross builds without the desktop side: set SQHOI_CODEGEN_EXECUTABLE to a host build.
 function(sqhoi_add_model)
-  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS" "DEPENDS" ${ARGN})
+  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS;CODEGEN_TARGET" "DEPENDS" ${ARGN})
   foreach(required TARGET CHECKPOINT CONFIG)
     if(NOT M_${required})
       message(FATAL_ERROR "sqhoi_add_model: ${required} is required")
@@ -37,6 +40,9 @@ function(sqhoi_add_model)
   endif()
   if(NOT M_INT16_LINEARS)
     set(M_INT16_LINEARS none)
+  endif()
+  if(NOT M_CODEGEN_TARGET)
+    set(M_CODEGEN_TARGET portable)
   endif()
   set(split_flag)
   if(M_SPLIT_TOKEN_ROWS)
@@ -66,9 +72,10 @@ function(sqhoi_add_model)
     OUTPUT ${files}
     COMMAND ${codegen} --checkpoint ${M_CHECKPOINT} --config ${M_CONFIG} --calibration ${M_CALIBRATION}
             --name ${M_NAME} --out ${out} --observer ${M_OBSERVER}
-            --int16-streams ${M_INT16_STREAMS} --int16-linears ${M_INT16_LINEARS} ${split_flag} --sim-clips ${M_SIM_CLIPS} --quiet
+            --int16-streams ${M_INT16_STREAMS} --int16-linears ${M_INT16_LINEARS} ${split_flag} --sim-clips ${M_SIM_CLIPS}
+            --target ${M_CODEGEN_TARGET} --quiet
     DEPENDS ${codegen_dep} ${M_CHECKPOINT} ${M_CONFIG} ${calibration_deps} ${M_DEPENDS}
-    COMMENT "sqhoi-codegen: model package '${M_NAME}'"
+    COMMENT "sqhoi-codegen: model package '${M_NAME}' (${M_CODEGEN_TARGET})"
     VERBATIM)
   add_library(${M_TARGET} STATIC ${out}/${M_NAME}_model.cpp ${out}/${M_NAME}_weights.S)
   # The .S finds the .bin through the assembler's include path; rebuild when it changes.
@@ -76,5 +83,6 @@ function(sqhoi_add_model)
     COMPILE_OPTIONS "-Wa,-I${out}" OBJECT_DEPENDS ${out}/${M_NAME}_weights.bin)
   target_include_directories(${M_TARGET} PUBLIC ${out})
   target_link_libraries(${M_TARGET} PUBLIC sqhoi_runtime)
-  set_target_properties(${M_TARGET} PROPERTIES SQHOI_PACKAGE_DIR ${out} SQHOI_PACKAGE_NAME ${M_NAME})
+  set_target_properties(${M_TARGET} PROPERTIES SQHOI_PACKAGE_DIR ${out} SQHOI_PACKAGE_NAME ${M_NAME}
+                        SQHOI_PACKAGE_TARGET ${M_CODEGEN_TARGET})
 endfunction()

@@ -5,7 +5,23 @@
 #   sqhoi_model_edge_trained — the trained edge checkpoint (models/trained/edge),
 #                       calibrated on sqhoi-synth clips rendered at build time
 #                       (desktop builds only: cross builds have no host sqhoi-synth).
+#   sqhoi_model_<name>_vnni — on x86-64 hosts, edge, edge_trained_16x8 and paper
+#                       again for sqhoi-codegen --target x86-avx512vnni (weights
+#                       in the VNNI packed layout; sqhoi-bench runs them where
+#                       the CPU has VNNI). Every test links the portable packages.
 include(sqhoi_add_model)
+
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(packed_default ON)
+else()
+  set(packed_default OFF)
+endif()
+option(SQHOI_VNNI_PACKAGES "Also build x86-avx512vnni packages (NAME_vnni) of edge, edge_trained_16x8 and paper"
+       ${packed_default})
+set(vnni_target)
+if(SQHOI_VNNI_PACKAGES)
+  set(vnni_target CODEGEN_TARGET x86-avx512vnni)
+endif()
 
 set(SQHOI_CALIBRATION "synthetic:8" CACHE STRING "Calibration clips of the built packages")
 
@@ -13,6 +29,12 @@ sqhoi_add_model(TARGET sqhoi_model_edge NAME edge
   CHECKPOINT ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
   CONFIG ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
   CALIBRATION ${SQHOI_CALIBRATION})
+if(SQHOI_VNNI_PACKAGES)
+  sqhoi_add_model(TARGET sqhoi_model_edge_vnni NAME edge_vnni ${vnni_target}
+    CHECKPOINT ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
+    CONFIG ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
+    CALIBRATION ${SQHOI_CALIBRATION})
+endif()
 
 # Calibration of the trained package: one sqhoi-synth clip per action from a
 # seed the training dataset does not use (docs/synthetic.md, "Calibration").
@@ -66,6 +88,9 @@ if(SQHOI_DESKTOP)
   # The same checkpoint and lowering with the 16x8 backbone (docs/parity.md), for
   # sqhoi-parity --model edge_trained_16x8 and its ctest.
   sqhoi_add_trained_model(edge_trained_16x8 ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
+  if(SQHOI_VNNI_PACKAGES)
+    sqhoi_add_trained_model(edge_trained_16x8_vnni ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE ${vnni_target})
+  endif()
   set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                "edge_trained_16x8|sqhoi_model_edge_trained_16x8|${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors|${PROJECT_SOURCE_DIR}/models/trained/edge/config.json|")
 
@@ -121,6 +146,13 @@ if(SQHOI_PAPER_MODEL)
       CONFIG ${paper_dir}/config.json
       CALIBRATION synthetic:2
       SIM_CLIPS 0)
+    if(SQHOI_VNNI_PACKAGES)
+      sqhoi_add_model(TARGET sqhoi_model_paper_vnni NAME paper_vnni ${vnni_target}
+        CHECKPOINT ${paper_dir}/model.safetensors
+        CONFIG ${paper_dir}/config.json
+        CALIBRATION synthetic:2
+        SIM_CLIPS 0)
+    endif()
   else()
     message(STATUS "sqhoi: ${SQHOI_PYTHON} has no torch; the paper package is not built")
   endif()

@@ -11,6 +11,7 @@
 #include "kernels/ref/matmul.hpp"
 #include "kernels/ref/pool.hpp"
 #include "kernels/ref/softmax.hpp"
+#include "runtime/target.hpp"
 
 namespace sqhoi {
 namespace {
@@ -39,6 +40,16 @@ TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias
   return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
 }
 
+bool Packed(const Plan& p, int16_t weights) { return p.tensors[weights].layout != WeightLayout::kPlain; }
+
+// Packed weights in the blob, read in place (the plan's own bias and input
+// zero point were folded in by codegen; the view carries them for validation).
+Status PackedWeights(const Plan& p, int16_t weights, int16_t bias, int16_t input, kernels::PackedConv2dFilter* out) {
+  const TensorDesc& w = p.tensors[weights];
+  return kernels::PackedConv2dFilterAt(LayoutVariant(w.layout), WeightsAsFilter(w.shape), Bias(p, nullptr, bias),
+                                       p.tensors[input].q.zero_point, TensorBytes(p, nullptr, weights), w.bytes, out);
+}
+
 template <typename TIn, typename TOut>
 Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
   const ConvOp& c = p.convs[index];
@@ -64,8 +75,11 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
                       c.conv_scale, c.residual_scale, c.sum_scale};
     fused = &residual;
   }
-  if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
-    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], fused, output, context.parallel);
+  if (Packed(p, c.weights)) {
+    kernels::PackedConv2dFilter filter;
+    SQHOI_RETURN_IF_ERROR(PackedWeights(p, c.weights, c.bias, c.input, &filter));
+    return kernels::Conv2dPacked(params, quant, input, filter, fused, output, context.parallel);
+  }
   return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
                          output, context.parallel);
 }
@@ -125,29 +139,31 @@ Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
   return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
-Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
-  const LinearOp& l = p.linears[index];
+Status RunLinear(const Plan& p, const LinearOp& l, uint8_t* arena) {
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
+  const Shape out2 = MakeShape(Rows(out), Cols(out));
   if (Wide(p, l.input)) {  // 16x8
     const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
     if (Wide(p, l.output))
       return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                     {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+                                     {Out16(p, arena, l.output), out2});
     return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                   {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+                                   {Out8(p, arena, l.output), out2});
+  }
+  const TensorView<const int8_t> x{In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
+  if (Packed(p, l.weights)) {
+    kernels::PackedConv2dFilter weights;
+    SQHOI_RETURN_IF_ERROR(PackedWeights(p, l.weights, l.bias, l.input, &weights));
+    if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
+      return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out16(p, arena, l.output), out2});
+    return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out8(p, arena, l.output), out2});
   }
   if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-    return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
-                                   {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                   {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
-  if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
-    return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
-                                         context.packed_linears[index],
-                                         {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
-  return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
-                             {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                             {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
+    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                   {Out16(p, arena, l.output), out2});
+  return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+                                 {Out8(p, arena, l.output), out2});
 }
 
 Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
@@ -270,87 +286,13 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const K
     case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
     case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
     case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
-    case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
+    case OpKind::kLinear: return RunLinear(p, p.linears[op.index], arena);
     case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
     case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
     case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
     case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
   }
   return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
-}
-
-namespace {
-
-constexpr int64_t Align64(int64_t n) { return (n + 63) / 64 * 64; }
-
-bool InBlob(const Plan& p, int16_t tensor) { return tensor == kNoTensor || p.tensors[tensor].region != Region::kArena; }
-
-}  // namespace
-
-namespace {
-
-// A linear layer's [N][K] weights seen as the [N][1][1][K] filter of a 1x1 conv.
-Shape LinearAsFilter(const Shape& w) { return MakeShape(w[0], 1, 1, w[1]); }
-
-int32_t PackedEntries(const Plan& p) { return p.convs.size + p.linears.size; }
-
-// Convs and linears with an int16 input have no packed layout (kernels::Conv2dPacked
-// runs them unpacked); an int8 input with an int16 output is packed.
-bool PackableConv(const Plan& p, const ConvOp& c) { return p.tensors[c.input].dtype == DType::kInt8; }
-
-}  // namespace
-
-int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant) {
-  int64_t bytes = Align64(int64_t{PackedEntries(plan)} * int64_t{sizeof(kernels::PackedConv2dFilter)});
-  for (int32_t i = 0; i < plan.convs.size; ++i)
-    if (PackableConv(plan, plan.convs[i]))
-      bytes += Align64(kernels::PackedConv2dFilterBytes(variant, plan.tensors[plan.convs[i].weights].shape));
-  for (int32_t i = 0; i < plan.linears.size; ++i)
-    if (plan.tensors[plan.linears[i].input].dtype == DType::kInt8)
-      bytes += Align64(
-        kernels::PackedConv2dFilterBytes(variant, LinearAsFilter(plan.tensors[plan.linears[i].weights].shape)));
-  return bytes;
-}
-
-Status PackConvFilters(const Plan& p, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
-                       const kernels::PackedConv2dFilter** packed) {
-  if (packed == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: null output");
-  const int64_t need = PackedConvFiltersBytes(p, variant);
-  if (buffer == nullptr || reinterpret_cast<uintptr_t>(buffer) % 64 != 0)
-    return Status::Error(StatusCode::kInvalidArgument, "PackConvFilters: buffer null or not 64-byte aligned");
-  if (buffer_bytes < need)
-    return Status::Error(StatusCode::kBufferTooSmall, "PackConvFilters: buffer smaller than PackedConvFiltersBytes",
-                         need, buffer_bytes);
-  auto* entries = static_cast<kernels::PackedConv2dFilter*>(buffer);
-  uint8_t* next = static_cast<uint8_t*>(buffer) + Align64(int64_t{PackedEntries(p)} * int64_t{sizeof(*entries)});
-  const auto pack = [&](int16_t weights, const Shape& shape, int16_t bias, int16_t input, kernels::PackedConv2dFilter& e) {
-    e = kernels::PackedConv2dFilter{};  // weights null: RunOp uses the plan's weights
-    if (!InBlob(p, weights) || !InBlob(p, bias)) return Status::Ok();
-    const int64_t bytes = kernels::PackedConv2dFilterBytes(variant, shape);
-    SQHOI_RETURN_IF_ERROR(kernels::PackConv2dFilter(variant, {In8(p, nullptr, weights), shape}, Bias(p, nullptr, bias),
-                                                    p.tensors[input].q.zero_point, next, bytes, &e));
-    next += Align64(bytes);
-    return Status::Ok();
-  };
-  for (int32_t i = 0; i < p.convs.size; ++i) {
-    const ConvOp& c = p.convs[i];
-    if (!PackableConv(p, c)) {
-      entries[i] = kernels::PackedConv2dFilter{};
-      continue;
-    }
-    SQHOI_RETURN_IF_ERROR(pack(c.weights, p.tensors[c.weights].shape, c.bias, c.input, entries[i]));
-  }
-  for (int32_t i = 0; i < p.linears.size; ++i) {
-    const LinearOp& l = p.linears[i];
-    if (p.tensors[l.input].dtype != DType::kInt8) {  // 16x8: no packed layout
-      entries[p.convs.size + i] = kernels::PackedConv2dFilter{};
-      continue;
-    }
-    SQHOI_RETURN_IF_ERROR(
-        pack(l.weights, LinearAsFilter(p.tensors[l.weights].shape), l.bias, l.input, entries[p.convs.size + i]));
-  }
-  *packed = entries;
-  return Status::Ok();
 }
 
 }  // namespace sqhoi

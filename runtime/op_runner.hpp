@@ -20,30 +20,17 @@ inline uint8_t* ArenaBytes(const Plan& plan, uint8_t* arena, int16_t index) {
 // The tensor an op writes (its main output), for observers and parity.
 int16_t OpOutput(const Plan& plan, const Op& op);
 
-// Optional kernel resources of RunOp (each may be null): a parallel-for that
-// splits conv output pixels into tasks, and conv filters packed ahead of
-// time (PackConvFilters; entry i belongs to plan.convs[i]). Same bits either way.
+// Optional kernel resources of RunOp: a parallel-for (may be null) that
+// splits conv output pixels into tasks. Same bits either way.
 struct KernelContext {
   const kernels::ParallelFor* parallel = nullptr;
-  const kernels::PackedConv2dFilter* packed_convs = nullptr;    // [plan.convs.size]
-  const kernels::PackedConv2dFilter* packed_linears = nullptr;  // [plan.linears.size]
 };
 
 // Runs one op of a validated plan; `valid` is the clip's present frame count
-// (used by attention masks only).
+// (used by attention masks only). A conv / linear whose weights are in a
+// packed layout (TensorDesc::layout) reads them in place with that layout's
+// microkernel; every other op runs on the active kernel variant.
 Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context = {});
-
-// Bytes PackConvFilters needs: (plan.convs.size + plan.linears.size)
-// PackedConv2dFilter entries, then every conv filter and linear weight
-// matrix (as [N][1][1][K]) in `variant`'s packed layout, each 64-byte aligned.
-int64_t PackedConvFiltersBytes(const Plan& plan, kernels::KernelVariant variant);
-
-// Packs every conv filter and linear weight matrix of a validated plan whose
-// weights and bias are in the blob for `variant` into `buffer` (64-byte
-// aligned); *packed = the entries, convs first (entry i = plan.convs[i]), then
-// linears. Weights in the arena (none today) keep their plan layout.
-Status PackConvFilters(const Plan& plan, kernels::KernelVariant variant, void* buffer, int64_t buffer_bytes,
-                       const kernels::PackedConv2dFilter** packed);
 
 // The number of leading keys visible under `mask` with `valid` frames (every
 // mask kind is "keys < VisibleKeys", plus the window rule for kBlock).

@@ -15,7 +15,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 5;
+inline constexpr uint32_t kPlanVersion = 6;  // 6: Plan::target, TensorDesc::layout
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
@@ -49,6 +49,18 @@ enum class Region : uint8_t {
   kBlob,   // offset from Plan::blob (read-only: weights, biases, constants)
 };
 
+// How a weights tensor's bytes are laid out. kPlain: row-major as its shape.
+// kVnni16x4: the AVX-512 VNNI packed layout of kernels::PackConv2dFilter (a
+// conv [O, KH, KW, C], a linear [N, K] as the 1x1 filter [N, 1, 1, K]):
+// [ceil(O/16)][ceil(K/4)][16][4] int8, then int32 bias_corr[ceil(O/16)*16];
+// bytes = kernels::PackedConv2dFilterBytes. Which ops get which layout:
+// runtime/target.hpp.
+enum class WeightLayout : uint8_t { kPlain, kVnni16x4 };
+
+// The kernels a package was built for (sqhoi-codegen --target; names, ISAs
+// and layouts in runtime/target.hpp).
+enum class Target : uint8_t { kPortable, kX86Avx2, kX86Avx512Vnni, kAarch64DotProd };
+
 // One tensor. Activations are row-major: images [H, W, C], token sets [L, d],
 // vectors [n]. Weights: conv [Cout, KH, KW, Cin], linear [out, in].
 struct TensorDesc {
@@ -56,9 +68,10 @@ struct TensorDesc {
   Region region = Region::kArena;
   DType dtype = DType::kInt8;
   int64_t offset = 0;  // bytes from the region base; multiple of the dtype size
-  int64_t bytes = 0;   // shape.elements() * DTypeBytes(dtype)
+  int64_t bytes = 0;   // shape.elements() * DTypeBytes(dtype); a packed layout's own size
   Shape shape;
   QuantParams q;       // per-tensor activation quantization (weights: see the op)
+  WeightLayout layout = WeightLayout::kPlain;  // conv / linear weights only may be packed
 };
 
 inline constexpr int16_t kNoTensor = -1;
@@ -244,6 +257,7 @@ using HandModelTable = geometry::HandModel;
 
 struct Plan {
   uint32_t version = kPlanVersion;
+  Target target = Target::kPortable;  // Runtime::Init refuses a CPU without its ISA
   ModelConfig config;
 
   const uint8_t* blob = nullptr;  // 64-byte aligned, read-only

@@ -1,5 +1,7 @@
 #include "runtime/plan_check.hpp"
 
+#include "runtime/target.hpp"
+
 namespace sqhoi {
 namespace {
 
@@ -9,13 +11,33 @@ constexpr Status Invalid(const char* msg, int64_t expected = 0, int64_t found = 
 
 bool ValidDType(DType t) { return DTypeBytes(t) != 0; }
 
+// Weights in a packed layout: the plan's target's layout, int8 in the blob,
+// 64-byte aligned, exactly the layout's bytes for the shape.
+Status CheckPackedTensor(const Plan& p, const TensorDesc& t) {
+  if (t.layout != WeightLayout::kVnni16x4) return Invalid("plan: tensor layout unknown", 0, static_cast<int64_t>(t.layout));
+  const TargetInfo* target = FindTarget(p.target);
+  if (target == nullptr || target->int8_input_layout != t.layout)
+    return Invalid("plan: packed weights in a layout the plan's target does not use",
+                   target != nullptr ? static_cast<int64_t>(target->int8_input_layout) : 0, static_cast<int64_t>(t.layout));
+  if (t.region != Region::kBlob || t.dtype != DType::kInt8 || (t.shape.rank != 2 && t.shape.rank != 4))
+    return Invalid("plan: packed weights must be int8 conv [O,KH,KW,C] or linear [N,K] weights in the blob");
+  if (t.offset % kPlanAlignment != 0) return Invalid("plan: packed weights not 64-byte aligned in the blob", 0, t.offset);
+  const int64_t need = WeightLayoutBytes(t.layout, t.shape);
+  if (need == 0) return Invalid("plan: the packed layout has no form for this weights shape (PackedConv2dFilterBytes 0)");
+  if (t.bytes != need) return Invalid("plan: packed weights bytes != PackedConv2dFilterBytes(layout, shape)", need, t.bytes);
+  return Status::Ok();
+}
+
 Status CheckTensor(const Plan& p, const TensorDesc& t) {
   if (!ValidDType(t.dtype)) return Invalid("plan: tensor dtype unknown");
   if (t.shape.rank < 1 || t.shape.rank > kMaxRank) return Invalid("plan: tensor rank not in 1..4", 1, t.shape.rank);
   for (int i = 0; i < t.shape.rank; ++i)
     if (t.shape.dims[i] <= 0) return Invalid("plan: tensor dimension not positive", 1, t.shape.dims[i]);
-  if (t.bytes != t.shape.elements() * DTypeBytes(t.dtype))
+  if (t.layout != WeightLayout::kPlain) {
+    SQHOI_RETURN_IF_ERROR(CheckPackedTensor(p, t));
+  } else if (t.bytes != t.shape.elements() * DTypeBytes(t.dtype)) {
     return Invalid("plan: tensor bytes != elements * dtype size", t.shape.elements() * DTypeBytes(t.dtype), t.bytes);
+  }
   // Views (a row of a token set) may start anywhere naturally aligned.
   if (t.offset < 0 || t.offset % DTypeBytes(t.dtype) != 0) return Invalid("plan: tensor offset not aligned to its dtype", 0, t.offset);
   const int64_t limit = t.region == Region::kArena ? p.arena_bytes : p.blob_bytes;
@@ -31,6 +53,8 @@ Status CheckIndex(const Plan& p, int16_t index, bool arena, DType dtype, const c
   if (index < 0 || index >= p.tensors.size) return Invalid(what, p.tensors.size, index);
   const TensorDesc& t = p.tensors[index];
   if (arena && t.region != Region::kArena) return Invalid("plan: op output is not an arena tensor", 0, index);
+  if (t.layout != WeightLayout::kPlain)
+    return Invalid("plan: packed weights read as a plain tensor (only conv / linear weights may be packed)", 0, index);
   if (t.dtype != dtype) return Invalid("plan: op tensor has the wrong dtype", static_cast<int64_t>(dtype), static_cast<int64_t>(t.dtype));
   return Status::Ok();
 }
@@ -42,6 +66,16 @@ Status CheckIndex8or16(const Plan& p, int16_t index, bool arena, const char* wha
   if (index >= 0 && index < p.tensors.size && p.tensors[index].dtype == DType::kInt16)
     return CheckIndex(p, index, arena, DType::kInt16, what);
   return CheckIndex(p, index, arena, DType::kInt8, what);
+}
+
+// A conv's or linear's int8 weights, plain or packed; packed weights need
+// an int8 input (16x8 ops have no packed layout).
+Status CheckWeights(const Plan& p, int16_t weights, int16_t input, const char* what) {
+  if (weights < 0 || weights >= p.tensors.size || p.tensors[weights].layout == WeightLayout::kPlain)
+    return CheckIndex(p, weights, false, DType::kInt8, what);
+  if (p.tensors[input].dtype != DType::kInt8)
+    return Invalid("plan: packed weights need an int8 input (16x8 ops have no packed layout)", 0, weights);
+  return Status::Ok();  // CheckPackedTensor checked the rest
 }
 
 // Rows/cols of a tensor used as [rows, cols] (rank 1 is one row).
@@ -90,7 +124,7 @@ Status CheckConv(const Plan& p, const ConvOp& c) {
     return Invalid("conv: an int16 input needs zero point 0 and no pad values", 0, T(p, c.input).q.zero_point);
   if (T(p, c.output).dtype == DType::kInt16 && T(p, c.output).q.zero_point != 0)
     return Invalid("conv: an int16 output needs zero point 0", 0, T(p, c.output).q.zero_point);
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, c.weights, false, DType::kInt8, "conv: weights index"));
+  SQHOI_RETURN_IF_ERROR(CheckWeights(p, c.weights, c.input, "conv: weights index"));
   const Shape& in = T(p, c.input).shape;
   const Shape& w = T(p, c.weights).shape;
   const Shape& out = T(p, c.output).shape;
@@ -154,7 +188,7 @@ Status CheckLinear(const Plan& p, const LinearOp& l) {
   if (T(p, l.input).dtype == DType::kInt16 && T(p, l.input).q.zero_point != 0)
     return Invalid("linear: an int16 input needs zero point 0", 0, T(p, l.input).q.zero_point);
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.output, true, "linear: output index"));
-  SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.weights, false, DType::kInt8, "linear: weights index"));
+  SQHOI_RETURN_IF_ERROR(CheckWeights(p, l.weights, l.input, "linear: weights index"));
   const Shape& w = T(p, l.weights).shape;
   if (w.rank != 2) return Invalid("linear: weights must be [out, in]", 2, w.rank);
   if (Cols(T(p, l.input)) != w[1]) return Invalid("linear: input width", w[1], Cols(T(p, l.input)));
@@ -313,6 +347,7 @@ Status CheckRing(const Plan& p) {
 
 Status ValidatePlan(const Plan& p) {
   if (p.version != kPlanVersion) return Invalid("plan: version mismatch", kPlanVersion, p.version);
+  if (FindTarget(p.target) == nullptr) return Invalid("plan: target unknown", 0, static_cast<int64_t>(p.target));
   const ModelConfig& c = p.config;
   if (c.frames < 1 || c.window < 1 || c.segments * c.window != c.frames)
     return Invalid("plan: config frames != segments * window", c.frames, int64_t{c.segments} * c.window);

@@ -4,6 +4,7 @@
 
 #include "runtime/op_runner.hpp"
 #include "runtime/postprocess.hpp"
+#include "runtime/target.hpp"
 
 namespace sqhoi {
 namespace {
@@ -18,8 +19,11 @@ constexpr Status Invalid(const char* msg, int64_t expected = 0, int64_t found = 
 Status Runtime::Init(const Plan& plan, uint8_t* arena, int64_t arena_bytes) {
   plan_ = nullptr;
   count_ = 0;
-  packed_convs_ = nullptr;
   SQHOI_RETURN_IF_ERROR(ValidatePlan(plan));
+  const TargetInfo& target = *FindTarget(plan.target);  // ValidatePlan: a known target
+  if (!kernels::KernelVariantSupported(target.isa))
+    return Status::Error(StatusCode::kUnsupported, target.unsupported_message, static_cast<int64_t>(target.isa),
+                         static_cast<int64_t>(kernels::BestKernelVariant()));
   if (arena == nullptr) return Invalid("runtime: arena is null");
   if (reinterpret_cast<uintptr_t>(arena) % kPlanAlignment != 0)
     return Invalid("runtime: arena not 64-byte aligned", 0, static_cast<int64_t>(reinterpret_cast<uintptr_t>(arena) % kPlanAlignment));
@@ -30,16 +34,6 @@ Status Runtime::Init(const Plan& plan, uint8_t* arena, int64_t arena_bytes) {
     return Status::Error(StatusCode::kBufferTooSmall, "runtime: arena smaller than the plan's arena_bytes", plan.arena_bytes, arena_bytes);
   plan_ = &plan;
   arena_ = arena;
-  return Status::Ok();
-}
-
-Status Runtime::set_packed_filters(void* buffer, int64_t bytes) {
-  if (plan_ == nullptr) return Precondition("runtime: set_packed_filters before Init");
-  packed_convs_ = nullptr;
-  if (buffer == nullptr) return Status::Ok();
-  const kernels::PackedConv2dFilter* packed = nullptr;
-  SQHOI_RETURN_IF_ERROR(PackConvFilters(*plan_, kernels::ActiveKernelVariant(), buffer, bytes, &packed));
-  packed_convs_ = packed;
   return Status::Ok();
 }
 
@@ -68,8 +62,7 @@ Status Runtime::CheckImage(const ImageView& image) const {
 Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
   for (int32_t i = 0; i < ops.size; ++i) {
     if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
-    const KernelContext context{&parallel_, packed_convs_,
-                                packed_convs_ != nullptr ? packed_convs_ + plan_->convs.size : nullptr};
+    const KernelContext context{&parallel_};
     SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid, context));
     if (observer_.after_op != nullptr) observer_.after_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
   }

@@ -65,7 +65,10 @@ struct OpObserver {
 
 class Runtime {
  public:
-  // Validates the plan and the arena (size >= plan.arena_bytes, 64-byte aligned).
+  // Validates the plan and the arena (size >= plan.arena_bytes, 64-byte
+  // aligned), and that this CPU runs the plan's target (kUnsupported naming
+  // the target and its ISA otherwise; the portable target runs everywhere).
+  // Packed weights are read in place from the plan's blob: no other buffer.
   Status Init(const Plan& plan, uint8_t* arena, int64_t arena_bytes);
 
   // Runs the frame plan on one image and stores its feature in ring slot count mod T.
@@ -92,11 +95,6 @@ class Runtime {
   // ctx must outlive its use). Bit-identical to one thread; the runtime
   // allocates nothing either way. A default ParallelFor{} = one thread.
   void set_parallel_for(const kernels::ParallelFor& parallel) { parallel_ = parallel; }
-  // Optional, after Init: every conv filter and linear weight matrix repacked for the active kernel
-  // variant into `buffer` (64-byte aligned, >= PackedConvFiltersBytes(plan,
-  // ActiveKernelVariant()), runtime/op_runner.hpp) and used from then on;
-  // Init forgets it. nullptr: back to the plan's filters.
-  Status set_packed_filters(void* buffer, int64_t bytes);
   bool initialized() const { return plan_ != nullptr; }
   int64_t frame_count() const { return count_; }
   int32_t valid_frames() const;
@@ -118,7 +116,6 @@ class Runtime {
   int64_t count_ = 0;
   OpObserver observer_;
   kernels::ParallelFor parallel_;
-  const kernels::PackedConv2dFilter* packed_convs_ = nullptr;
 };
 
 }  // namespace sqhoi

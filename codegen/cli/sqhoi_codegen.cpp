@@ -6,6 +6,7 @@
 #include <exception>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "codegen/quantize/calibration.hpp"
 #include "codegen/io/config.hpp"
@@ -16,6 +17,7 @@
 #include "codegen/plan/plan_dataflow.hpp"
 #include "codegen/sim/quant_sim.hpp"
 #include "runtime/plan_check.hpp"
+#include "runtime/target.hpp"
 #include "codegen/io/safetensors.hpp"
 
 namespace {
@@ -39,10 +41,32 @@ std::set<std::string> ParseInt16Streams(const std::string& list) {
   return CommaList(list);
 }
 
+// --target names, in runtime/target.hpp's order.
+std::vector<std::string> TargetNames() {
+  std::vector<std::string> names;
+  for (const sqhoi::TargetInfo& t : sqhoi::kTargets) names.emplace_back(t.name);
+  return names;
+}
+
+sqhoi::Target ParseTarget(const std::string& name) {
+  for (const sqhoi::TargetInfo& t : sqhoi::kTargets)
+    if (name == t.name) return t.target;
+  throw std::runtime_error("unknown --target '" + name + "'");
+}
+
+void CheckPlan(const sqhoi::codegen::Package& package) {
+  const sqhoi::Status valid = sqhoi::ValidatePlan(package.View());
+  if (!valid.ok())
+    throw std::runtime_error(std::string("emitted plan rejected by ValidatePlan: ") + valid.message + " (expected " +
+                             std::to_string(valid.expected) + ", found " + std::to_string(valid.found) + ")");
+  if (const auto err = sqhoi::codegen::CheckPlanDataflow(package.View()))
+    throw std::runtime_error("memory plan unsound: " + *err);
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"sqhoi-codegen: turn a checkpoint into a static int8 model package"};
   std::string checkpoint, config_path, calibration = "synthetic:8", name, out, observer = "minmax";
-  std::string int16_streams = "none", int16_linears = "none";
+  std::string int16_streams = "none", int16_linears = "none", target = "portable";
   std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
   bool quiet = false, split_token_rows = false, int16_backbone = false;
   int32_t sim_clips = 2;
@@ -69,6 +93,12 @@ int Run(int argc, char** argv) {
                "features stay int8");
   app.add_flag("--split-token-rows", split_token_rows,
                "each encoder's learned token row is its own residual stream with its own quantization");
+  app.add_option("--target", target,
+                 "kernels the package is built for: portable (plain OHWI weights, every CPU), x86-avx512vnni "
+                 "(int8-input conv/linear weights in the VNNI packed layout), x86-avx2, aarch64-dotprod (plain "
+                 "weights, the ISA required); Runtime::Init refuses a CPU without the target's ISA")
+      ->capture_default_str()
+      ->check(CLI::IsMember(TargetNames()));
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();
   app.add_option("--sim-clips", sim_clips,
                  "calibration clips replayed through the int8 runtime for the per-tensor error report (0: none)")
@@ -108,19 +138,21 @@ int Run(int argc, char** argv) {
   options.int16_streams = ParseInt16Streams(int16_streams);
   options.int16_linears = CommaList(int16_linears);
   options.int16_backbone = int16_backbone;
+  options.target = ParseTarget(target);
   const Package package = Lower(graph, obs, options);
-
-  const sqhoi::Status valid = sqhoi::ValidatePlan(package.View());
-  if (!valid.ok())
-    throw std::runtime_error(std::string("emitted plan rejected by ValidatePlan: ") + valid.message + " (expected " +
-                             std::to_string(valid.expected) + ", found " + std::to_string(valid.found) + ")");
-  if (const auto err = CheckPlanDataflow(package.View())) throw std::runtime_error("memory plan unsound: " + *err);
+  CheckPlan(package);
 
   ReportExtras extras;
   if (sim_clips > 0) {
+    // The portable lowering (same bits as every target's) runs on any host CPU.
     if (!quiet) std::fprintf(stderr, "sqhoi-codegen: int8 simulation on %d clip(s)\n", sim_clips);
+    LowerOptions portable_options = options;
+    portable_options.target = sqhoi::Target::kPortable;
+    const Package portable =
+        options.target == sqhoi::Target::kPortable ? Package{} : Lower(graph, obs, portable_options);
     auto replay = OpenClipSource(calibration, config.frames, config.image_size);
-    extras.errors = SimulateQuantized(package, executor, *replay, sim_clips);
+    extras.errors = SimulateQuantized(options.target == sqhoi::Target::kPortable ? package : portable, executor,
+                                      *replay, sim_clips);
     if (!quiet)
       for (const char* out : {"action_logits", "verb_logits", "noun_logits", "theta", "hand_params"}) {
         const auto it = extras.errors.find(out);

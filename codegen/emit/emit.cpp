@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "codegen/io/output_files.hpp"
+#include "runtime/target.hpp"
 
 namespace sqhoi::codegen {
 namespace {
@@ -67,7 +68,8 @@ const char* MaskName(sqhoi::MaskKind k) {
 std::string Row(const sqhoi::TensorDesc& t) {
   return "{.name = " + I(t.name) + ", .region = sqhoi::Region::" + RegionName(t.region) +
          ", .dtype = sqhoi::DType::" + DTypeName(t.dtype) + ", .offset = " + I(t.offset) +
-         ", .bytes = " + I(t.bytes) + ", .shape = " + ShapeText(t.shape) + ", .q = " + Quant(t.q) + "}";
+         ", .bytes = " + I(t.bytes) + ", .shape = " + ShapeText(t.shape) + ", .q = " + Quant(t.q) +
+         ", .layout = sqhoi::WeightLayout::" + WeightLayoutEnumerator(t.layout) + "}";
 }
 std::string Row(const sqhoi::ConvOp& c) {
   return "{.input = " + I(c.input) + ", .output = " + I(c.output) + ", .weights = " + I(c.weights) +
@@ -169,6 +171,23 @@ std::string Array2(const T (&a)[R][C], F2 f) {
 
 std::string WeightsSymbol(const Package& p) { return "sqhoi_" + p.name + "_weights"; }
 
+const TargetInfo& TargetOf(const Package& p) {
+  const TargetInfo* t = FindTarget(p.target);
+  if (t == nullptr) throw std::runtime_error("package '" + p.name + "' has an unknown target");
+  return *t;
+}
+
+// Weights stored in a packed layout: how many tensors, how many blob bytes.
+struct PackedWeights {
+  int64_t tensors = 0, bytes = 0;
+};
+PackedWeights PackedWeightsOf(const Package& p) {
+  PackedWeights w;
+  for (const sqhoi::TensorDesc& t : p.tensors)
+    if (t.layout != sqhoi::WeightLayout::kPlain) ++w.tensors, w.bytes += t.bytes;
+  return w;
+}
+
 std::string RenderHeader(const Package& p) {
   const auto& t = p.tensors;
   const auto q = [&](int16_t i) { return "sqhoi::QuantParams" + Quant(t[i].q); };
@@ -181,6 +200,12 @@ std::string RenderHeader(const Package& p) {
     << "inline constexpr int64_t kArenaLowerBound = " << p.memory.lower_bound << ";  // peak live bytes\n"
     << "inline constexpr int64_t kRingBytes = " << p.ring_slot_bytes * p.config.frames << ";\n"
     << "inline constexpr int64_t kWeightsBytes = " << p.blob.size() << ";\n\n"
+    << "// The kernels this package is built for (sqhoi-codegen --target); Runtime::Init\n"
+    << "// refuses a CPU without its ISA. Packed weights are part of kWeightsBytes.\n"
+    << "inline constexpr sqhoi::Target kTarget = sqhoi::Target::" << TargetOf(p).enumerator << ";\n"
+    << "inline constexpr const char* kTargetName = \"" << TargetOf(p).name << "\";\n"
+    << "inline constexpr int32_t kPackedWeightTensors = " << PackedWeightsOf(p).tensors << ";\n"
+    << "inline constexpr int64_t kPackedWeightsBytes = " << PackedWeightsOf(p).bytes << ";\n\n"
     << "inline constexpr int32_t kFrames = " << p.config.frames << ";\n"
     << "inline constexpr int32_t kWindow = " << p.config.window << ";\n"
     << "inline constexpr int32_t kSegments = " << p.config.segments << ";\n"
@@ -238,6 +263,7 @@ std::string RenderSource(const Package& p) {
     << tables.str()
     << "constexpr sqhoi::Plan kPlan = [] {\n"
     << "  sqhoi::Plan p;\n"
+    << "  p.target = sqhoi::Target::" << TargetOf(p).enumerator << ";\n"
     << "  p.config = {.frames = " << p.config.frames << ", .window = " << p.config.window
     << ", .segments = " << p.config.segments << ", .image_height = " << p.config.image_height
     << ", .image_width = " << p.config.image_width << ", .d_model = " << p.config.d_model
@@ -302,6 +328,7 @@ int64_t TotalMacs(const Package& p) {
 nlohmann::ordered_json ReportJson(const Package& p, const ReportExtras& x) {
   nlohmann::ordered_json j;
   j["name"] = p.name;
+  j["target"] = TargetOf(p).name;
   j["observer"] = x.observer;
   j["int16_streams"] = x.int16_streams;
   j["int16_linears"] = x.int16_linears;
@@ -317,6 +344,8 @@ nlohmann::ordered_json ReportJson(const Package& p, const ReportExtras& x) {
   j["memory_strategy"] = p.memory.strategy;
   j["ring_bytes"] = p.ring_slot_bytes * p.config.frames;
   j["weights_bytes"] = p.blob.size();
+  j["packed_weight_tensors"] = PackedWeightsOf(p).tensors;
+  j["packed_weights_bytes"] = PackedWeightsOf(p).bytes;
   j["frame_ops"] = p.frame_ops.size();
   j["clip_ops"] = p.clip_ops.size();
   j["macs_total"] = TotalMacs(p);
@@ -331,6 +360,7 @@ nlohmann::ordered_json ReportJson(const Package& p, const ReportExtras& x) {
     e["dtype"] = DTypeName(t.dtype);
     e["shape"] = std::vector<int32_t>(t.shape.dims, t.shape.dims + t.shape.rank);
     e["bytes"] = t.bytes;
+    e["layout"] = WeightLayoutEnumerator(t.layout) + 1;  // "Plain", "Vnni16x4"
     e["offset"] = t.offset;
     e["macs"] = f.macs;
     e["scale"] = t.q.scale;
@@ -354,6 +384,7 @@ std::string ReportMarkdown(const Package& p, const ReportExtras& x) {
   char buf[256];
   o << "# Model package `" << p.name << "`\n\n"
     << "| item | value |\n|---|---|\n"
+    << "| target | " << TargetOf(p).name << " |\n"
     << "| observer | " << x.observer << " |\n"
     << "| int16 residual streams | " << x.int16_streams << " |\n"
     << "| int16 linear outputs | " << x.int16_linears << " |\n"
@@ -366,6 +397,8 @@ std::string ReportMarkdown(const Package& p, const ReportExtras& x) {
   o << "| arena / lower bound | " << buf << " (" << p.memory.strategy << ") |\n"
     << "| ring bytes | " << p.ring_slot_bytes * p.config.frames << " |\n"
     << "| weights bytes | " << p.blob.size() << " |\n"
+    << "| packed weights (tensors / bytes) | " << PackedWeightsOf(p).tensors << " / " << PackedWeightsOf(p).bytes
+    << " |\n"
     << "| ops (frame / clip) | " << p.frame_ops.size() << " / " << p.clip_ops.size() << " |\n"
     << "| MACs (one frame + one clip) | " << TotalMacs(p) << " |\n\n"
     << "## Tensors\n\n"

@@ -11,6 +11,7 @@
 #include "kernels/ref/layernorm_params.hpp"
 #include "kernels/ref/params.hpp"
 #include "kernels/ref/softmax_params.hpp"
+#include "runtime/target.hpp"
 
 namespace sqhoi::codegen {
 
@@ -60,6 +61,8 @@ class Lowerer {
 
   Package Run() {
     p_.name = opt_.name;
+    if (FindTarget(opt_.target) == nullptr) throw std::runtime_error("lower: target unknown");
+    p_.target = opt_.target;
     p_.config = opt_.config;
     p_.hand_model = opt_.hand_model;
     for (const std::string& m : opt_.int16_streams)
@@ -111,6 +114,33 @@ class Lowerer {
       throw std::runtime_error("lower: blob tensor '" + name + "' has " + std::to_string(bytes) +
                                " bytes for its shape's " + std::to_string(p_.tensors[t].bytes));
     p_.tensors[t].offset = p_.blob.Append(data, bytes);
+    return t;
+  }
+
+  // Conv / linear weights (OHWI or [N, K]) in the layout the target gives an
+  // op reading `input`: plain, or packed by kernels::PackConv2dFilter with
+  // the bias and the input zero point folded in (the blob holds only that).
+  int16_t Weights(const std::string& name, const Shape& shape, const std::vector<int8_t>& values,
+                  const std::vector<int32_t>& bias, int16_t input) {
+    const sqhoi::TensorDesc in = p_.tensors[input];
+    const WeightLayout layout = WeightLayoutFor(*FindTarget(opt_.target), in.dtype, shape);
+    if (layout == WeightLayout::kPlain)
+      return Blob(name, sqhoi::DType::kInt8, shape, values.data(), static_cast<int64_t>(values.size()));
+    const Shape filter = WeightsAsFilter(shape);
+    const int64_t bytes = WeightLayoutBytes(layout, shape);
+    std::vector<uint8_t> buffer(static_cast<size_t>(bytes) + 64);
+    uint8_t* aligned = buffer.data() + (64 - reinterpret_cast<uintptr_t>(buffer.data()) % 64) % 64;
+    kernels::PackedConv2dFilter packed;
+    const Status s = kernels::PackConv2dFilter(LayoutVariant(layout), {values.data(), filter},
+                                               {bias.data(), MakeShape(filter[0])}, in.q.zero_point, aligned, bytes,
+                                               &packed);
+    if (!s.ok())
+      throw std::runtime_error("lower: packing weights '" + name + "' for target " + FindTarget(opt_.target)->name +
+                               ": " + s.message);
+    const int16_t t = NewTensor(name, Region::kBlob, sqhoi::DType::kInt8, shape, {});
+    p_.tensors[t].layout = layout;
+    p_.tensors[t].bytes = bytes;
+    p_.tensors[t].offset = p_.blob.Append(aligned, bytes);
     return t;
   }
 
@@ -375,10 +405,9 @@ class Lowerer {
     const std::string module = ModuleOf(w.name);
     sqhoi::ConvOp c;
     c.input = x;
-    c.weights = Blob(w.name, sqhoi::DType::kInt8, ToShape(w.shape, w.name), cq.values.data(),
-                     static_cast<int64_t>(cq.values.size()));
-    RecordWeightFacts(c.weights, wf, cq);
     const std::vector<int32_t> bias = QuantizeBias(bf, in_q.scale, cq.scales);
+    c.weights = Weights(w.name, ToShape(w.shape, w.name), cq.values, bias, x);
+    RecordWeightFacts(c.weights, wf, cq);
     c.bias = Blob(n.inputs.size() > 2 ? n.inputs[2] : module + ".bias", sqhoi::DType::kInt32, MakeShape(out_c), bias.data(), out_c * 4);
     c.requant_offset = p_.blob.AppendVector(ChannelRequantizers(in_q.scale, cq.scales, out_q.scale));
     c.stride_h = c.stride_w = op.stride;
@@ -486,10 +515,9 @@ class Lowerer {
     const std::vector<float> bf = n.inputs.size() > 2 ? Data(n, 2) : std::vector<float>(out_f, 0.0f);
     if (int16_input) FitInt16InputBound(Data(n, 1), bf, in_q.scale, cq);
     const std::string module = ModuleOf(w.name);
-    l.weights = Blob(w.name, sqhoi::DType::kInt8, ToShape(w.shape, w.name), cq.values.data(),
-                     static_cast<int64_t>(cq.values.size()));
-    RecordWeightFacts(l.weights, Data(n, 1), cq);
     const std::vector<int32_t> bias = QuantizeBias(bf, in_q.scale, cq.scales);
+    l.weights = Weights(w.name, ToShape(w.shape, w.name), cq.values, bias, l.input);
+    RecordWeightFacts(l.weights, Data(n, 1), cq);
     if (int16_input) CheckInt16InputBound(cq.values, bias, out_f, n.output);
     l.bias = Blob(n.inputs.size() > 2 ? n.inputs[2] : module + ".bias", sqhoi::DType::kInt32, MakeShape(out_f), bias.data(), out_f * 4);
     l.requant_offset = p_.blob.AppendVector(ChannelRequantizers(in_q.scale, cq.scales, out_q.scale));

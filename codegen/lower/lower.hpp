@@ -17,6 +17,8 @@
 //   input concat and each sublayer's residual add). Their LayerNorms read
 //   int16; everything else stays int8.
 // - int16_linears: those Linear outputs are int16 (symmetric).
+// - target: conv / linear weights in the target's layout (plain, or packed
+//   at codegen time with kernels::PackConv2dFilter).
 #pragma once
 
 #include <map>
@@ -56,6 +58,10 @@ struct LowerOptions {
   // int16 saturation costs more than the finer step gains (fake_quant_sim.py:
   // 31 dB features at 1.0x, 42 dB at 1.5x).
   float int16_backbone_headroom = 1.5f;
+  // The kernels the package is built for (runtime/target.hpp): every conv /
+  // linear with an int8 input gets the target's weight layout (packed weights
+  // replace the plain ones in the blob); portable keeps every weight plain.
+  sqhoi::Target target = sqhoi::Target::kPortable;
 };
 
 // The temporal modules int16_streams may name, in graph order.

@@ -10,6 +10,7 @@ sqhoi::Table<T> TableOf(const std::vector<T>& v) {
 
 sqhoi::Plan Package::View() const {
   sqhoi::Plan p;
+  p.target = target;
   p.config = config;
   p.blob = blob.bytes().data();
   p.blob_bytes = blob.size();

@@ -26,6 +26,7 @@ struct TensorFacts {
 
 struct Package {
   std::string name;
+  sqhoi::Target target = sqhoi::Target::kPortable;
   sqhoi::ModelConfig config;
   sqhoi::HandModelTable hand_model;
 

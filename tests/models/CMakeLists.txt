@@ -57,6 +57,25 @@ if(TARGET sqhoi_model_paper)
   sqhoi_add_test(test_paper_package SOURCES test_paper_package.cpp LIBS sqhoi_tools_common sqhoi_model_paper LABELS models)
 endif()
 
+# Each x86-avx512vnni package (models/CMakeLists.txt) against the portable
+# package of the same checkpoint: packed weights replace the plain ones, and
+# every frame is bit-identical (skipped with the reason where the CPU lacks
+# VNNI). SCALAR_FRAMES: frames of the scalar-reference comparison.
+foreach(pair "edge|3" "edge_trained_16x8|3" "paper|1")
+  string(REPLACE "|" ";" pair "${pair}")
+  list(GET pair 0 model)
+  list(GET pair 1 scalar_frames)
+  if(TARGET sqhoi_model_${model} AND TARGET sqhoi_model_${model}_vnni)
+    set(test test_packed_${model})
+    sqhoi_add_test(${test} SOURCES test_packed_packages.cpp
+                   LIBS sqhoi_tools_common sqhoi_model_${model} sqhoi_model_${model}_vnni LABELS models)
+    target_compile_definitions(${test} PRIVATE SQHOI_PORTABLE_HEADER="${model}_model.hpp"
+                               SQHOI_PACKED_HEADER="${model}_vnni_model.hpp" SQHOI_PORTABLE_NS=sqhoi_models::${model}
+                               SQHOI_PACKED_NS=sqhoi_models::${model}_vnni SQHOI_PACKED_SUITE=Packed_${model}
+                               SQHOI_SCALAR_FRAMES=${scalar_frames})
+  endif()
+endforeach()
+
 # A micro package (T 4, 32x32, d 8; every op kind) small enough to stream
 # 10,000 frames through the real kernels in seconds for the zero-heap proof.
 if(COMMAND sqhoi_add_model AND SQHOI_PYTHON)

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include "edge_model.hpp"
-#include "runtime/op_runner.hpp"
 #include "runtime/plan_check.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 #include "tests/models/package_helpers.hpp"
@@ -92,23 +91,19 @@ TEST(EdgePackage, RealKernelsMakeNoHeapCall) {
   EXPECT_EQ(calls, 0);
 }
 
-// Convs on 3 threads over filters packed for the active kernel variant (and
-// on 2 threads over the plan's filters): every frame feature and the clip
-// outputs are bit-identical to the plain single-thread runtime.
-TEST(EdgePackage, ThreadsAndPackedFiltersGiveBitIdenticalResults) {
+// Convs on 3 and on 2 threads: every frame feature and the clip outputs are
+// bit-identical to the single-thread runtime. (Packed weights:
+// tests/models/test_packed_packages.cpp, the x86-avx512vnni packages.)
+TEST(EdgePackage, ThreadsGiveBitIdenticalResults) {
   const Plan& plan = pkg::plan();
   const int32_t d = plan.config.d_model;
   const tools::Clip clip = TestClip(8);
   Arena a(plan.arena_bytes), b(plan.arena_bytes), c(plan.arena_bytes);
-  const int64_t packed_bytes = PackedConvFiltersBytes(plan, kernels::ActiveKernelVariant());
-  Arena packed(packed_bytes);
   tools::StdThreadParallelFor three(3), two(2);
   Runtime plain, fast, threads_only;
   ASSERT_TRUE(plain.Init(plan, a.data, plan.arena_bytes).ok());
   ASSERT_TRUE(fast.Init(plan, b.data, plan.arena_bytes).ok());
   ASSERT_TRUE(threads_only.Init(plan, c.data, plan.arena_bytes).ok());
-  const Status sp = fast.set_packed_filters(packed.data, packed_bytes);
-  ASSERT_TRUE(sp.ok()) << sp.message;
   fast.set_parallel_for(three.get());
   threads_only.set_parallel_for(two.get());
   std::vector<int8_t> f_plain(static_cast<size_t>(d)), f_fast(f_plain.size()), f_threads(f_plain.size());
@@ -130,20 +125,17 @@ TEST(EdgePackage, ThreadsAndPackedFiltersGiveBitIdenticalResults) {
   ExpectBitIdentical(ot, op);
 }
 
-// With a thread pool built beforehand and packed filters, push_frame and
-// infer still make no heap call (from any thread).
-TEST(EdgePackage, ThreadsAndPackedFiltersMakeNoHeapCall) {
+// With a thread pool built beforehand, push_frame and infer still make no
+// heap call (from any thread).
+TEST(EdgePackage, ThreadsMakeNoHeapCall) {
   const Plan& plan = pkg::plan();
   Arena a(plan.arena_bytes);
-  const int64_t packed_bytes = PackedConvFiltersBytes(plan, kernels::ActiveKernelVariant());
-  Arena packed(packed_bytes);
   const tools::Clip clip = TestClip(4);
   Outputs o(plan);
   tools::StdThreadParallelFor pool(3);
   Runtime rt;
   int failures = 0;
   if (!rt.Init(plan, a.data, plan.arena_bytes).ok()) ++failures;
-  if (!rt.set_packed_filters(packed.data, packed_bytes).ok()) ++failures;
   rt.set_parallel_for(pool.get());
   HeapCounter counter;
   for (int k = 0; k < pkg::kFrames + 4; ++k) {
@@ -153,22 +145,6 @@ TEST(EdgePackage, ThreadsAndPackedFiltersMakeNoHeapCall) {
   const long calls = counter.calls();
   EXPECT_EQ(failures, 0);
   EXPECT_EQ(calls, 0);
-}
-
-TEST(EdgePackage, PackedFiltersNeedInitAnAlignedBufferAndEnoughBytes) {
-  const Plan& plan = pkg::plan();
-  Runtime rt;
-  alignas(64) static uint8_t small[64];
-  EXPECT_EQ(rt.set_packed_filters(small, sizeof(small)).code, StatusCode::kFailedPrecondition);
-  Arena a(plan.arena_bytes);
-  ASSERT_TRUE(rt.Init(plan, a.data, plan.arena_bytes).ok());
-  const int64_t need = PackedConvFiltersBytes(plan, kernels::ActiveKernelVariant());
-  const Status s = rt.set_packed_filters(small, sizeof(small));
-  EXPECT_EQ(s.code, StatusCode::kBufferTooSmall);
-  EXPECT_EQ(s.expected, need);
-  EXPECT_EQ(s.found, 64);
-  EXPECT_EQ(rt.set_packed_filters(small + 1, 63).code, StatusCode::kInvalidArgument);
-  EXPECT_TRUE(rt.set_packed_filters(nullptr, 0).ok());  // back to the plan's filters
 }
 
 TEST(EdgePackage, WrongImageSizeIsRejectedWithTheExpectedSize) {

@@ -16,6 +16,13 @@ add_test(NAME codegen.twice_is_byte_identical
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/twice -P ${CMAKE_CURRENT_SOURCE_DIR}/codegen_twice.cmake)
 set_tests_properties(codegen.twice_is_byte_identical PROPERTIES LABELS codegen TIMEOUT 300)
 
+add_test(NAME codegen.targets_name_themselves_and_pack_in_place
+  COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:sqhoi-codegen>
+          -DCHECKPOINT=${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
+          -DCONFIG=${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/targets -P ${CMAKE_CURRENT_SOURCE_DIR}/codegen_targets.cmake)
+set_tests_properties(codegen.targets_name_themselves_and_pack_in_place PROPERTIES LABELS codegen TIMEOUT 300)
+
 add_test(NAME codegen.rejects_bad_input
   COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:sqhoi-codegen> -DSOURCE=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad -P ${CMAKE_CURRENT_SOURCE_DIR}/codegen_bad_input.cmake)

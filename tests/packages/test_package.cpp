@@ -9,6 +9,7 @@
 #include "codegen/plan/plan_dataflow.hpp"
 #include "runtime/plan_check.hpp"
 #include "runtime/runtime.hpp"
+#include "runtime/target.hpp"
 
 namespace {
 
@@ -40,6 +41,19 @@ TEST(SQHOI_PACKAGE_SUITE, RunsOneFrameAndOneInfer) {
   EXPECT_EQ(r.frames, 1);
   EXPECT_EQ(r.actions, pkg::kActions);
   EXPECT_GE(r.action, 0);
+}
+
+TEST(SQHOI_PACKAGE_SUITE, HeaderNamesThePlansTargetAndPackedBytes) {
+  const sqhoi::Plan& p = pkg::plan();
+  EXPECT_EQ(pkg::kTarget, p.target);
+  EXPECT_STREQ(pkg::kTargetName, sqhoi::FindTarget(p.target)->name);
+  int64_t bytes = 0;
+  int32_t tensors = 0;
+  for (int32_t i = 0; i < p.tensors.size; ++i)
+    if (p.tensors[i].layout != sqhoi::WeightLayout::kPlain) bytes += p.tensors[i].bytes, ++tensors;
+  EXPECT_EQ(pkg::kPackedWeightsBytes, bytes);
+  EXPECT_EQ(pkg::kPackedWeightTensors, tensors);
+  EXPECT_EQ(tensors > 0, p.target == sqhoi::Target::kX86Avx512Vnni);
 }
 
 TEST(SQHOI_PACKAGE_SUITE, HeaderConstantsMatchThePlan) {

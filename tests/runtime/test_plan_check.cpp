@@ -28,6 +28,19 @@ TEST(PlanCheck, RejectsVersionMismatch) {
   EXPECT_STREQ(s.message, "plan: version mismatch");
 }
 
+TEST(PlanCheck, RejectsAnUnknownTarget) {
+  const Status s = Corrupt([](TinyPlan& t) { t.plan.target = static_cast<Target>(200); });
+  EXPECT_STREQ(s.message, "plan: target unknown");
+  EXPECT_EQ(s.found, 200);
+}
+
+// A portable plan keeps every weight plain: a packed layout there is refused.
+TEST(PlanCheck, RejectsAPackedLayoutThePlansTargetDoesNotUse) {
+  const Status s = Corrupt([](TinyPlan& t) { t.tensors[kPad].layout = WeightLayout::kVnni16x4; });
+  EXPECT_STREQ(s.message, "plan: packed weights in a layout the plan's target does not use");
+  EXPECT_EQ(s.found, kPad);
+}
+
 TEST(PlanCheck, RejectsTensorOutsideTheArena) {
   const Status s = Corrupt([](TinyPlan& t) { t.tensors[kAction].offset = t.plan.arena_bytes - 2; });
   EXPECT_STREQ(s.message, "plan: tensor outside its region");

@@ -48,6 +48,25 @@ TEST(Runtime, TinyPlanIsValid) {
   EXPECT_TRUE(s.ok()) << s.message << " expected " << s.expected << " found " << s.found;
 }
 
+// A package built for the other architecture's target (here: plain weights,
+// so only the ISA differs) is refused at Init, naming the target and its ISA.
+TEST(Runtime, InitRefusesACpuWithoutThePackageTargetsIsa) {
+  Fixture f;
+#if defined(__x86_64__)
+  f.tiny.plan.target = Target::kAarch64DotProd;
+  const char* want = "runtime: package target aarch64-dotprod needs the Armv8.2 dot product (ASIMDDP), which this CPU or build lacks";
+#else
+  f.tiny.plan.target = Target::kX86Avx2;
+  const char* want = "runtime: package target x86-avx2 needs AVX2, which this CPU or build lacks";
+#endif
+  const Status s = f.Init();
+  EXPECT_EQ(s.code, StatusCode::kUnsupported);
+  EXPECT_STREQ(s.message, want);
+  EXPECT_FALSE(f.rt.initialized());
+  f.tiny.plan.target = Target::kPortable;  // the portable target runs everywhere
+  EXPECT_TRUE(f.Init().ok());
+}
+
 TEST(Runtime, InferReadsTheLastTFramesOldestFirstAfterTheRingWraps) {
   Fixture f;
   ASSERT_TRUE(f.Init().ok());

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "kernels/dispatch.hpp"
-#include "runtime/op_runner.hpp"
 #include "runtime/runtime.hpp"
+#include "runtime/target.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 #include "tools/bench/sqhoi_bench/bench_models.hpp"
 #include "tools/bench/sqhoi_bench/peak.hpp"
@@ -27,7 +27,7 @@ using sqhoi::kernels::KernelVariant;
 struct Options {
   std::string model = "edge", variant, json, plot;
   int frames = 20, warmup = 1, threads = 1;
-  bool packed = true;
+  bool packed = true;  // false: the model's portable package
   double peak_seconds = 0.5;
   bool quiet = false;
 };
@@ -61,13 +61,14 @@ void PrintHelp() {
       "latency (p50/p90/p99/max), a per-layer and per-op-kind time table, achieved GMAC/s and the fraction of the\n"
       "kernel variant's ISA peak (measured by a register-resident MAC loop), arena and weights bytes.\n\n"
       "usage: sqhoi-bench [options]\n"
-      "  --model NAME        linked package (%s); default edge\n"
+      "  --model NAME        linked model (%s); default edge. Its packed package (e.g. paper_vnni, built\n"
+      "                      for x86-avx512vnni) runs where the CPU has the target's ISA, else the portable one\n"
       "  --frames N          timed frames, push_frame + infer each (default 20)\n"
       "  --warmup N          untimed frames pushed first (default 1; T fills the ring so every infer sees T frames)\n"
-      "  --variant NAME      kernel variant: scalar|avx2|avx512vnni|neondot (default: the best this CPU runs; here: %s)\n"
+      "  --variant NAME      kernel variant: scalar|avx2|avx512vnni|neondot (default: the best this CPU runs; here: %s);\n"
+      "                      a packed package runs its layout's microkernel, so another variant picks the portable one\n"
       "  --threads N         worker threads for the conv kernels (caller-provided ParallelFor; default 1)\n"
-      "  --no-packed         run convs/linears on the plan's weights instead of the packed layout the\n"
-      "                      active variant has (AVX-512 VNNI; packed into a buffer before the run)\n"
+      "  --no-packed         run the model's portable package (plain weights) even where a packed one runs\n"
       "  --peak-seconds S    time spent measuring the ISA peak (default 0.5)\n"
       "  --json FILE         write the report as JSON (fields: docs/bench.md)\n"
       "  --plot FILE.png     latency histogram and per-layer bars (desktop builds with OpenCV)%s\n"
@@ -147,9 +148,6 @@ bool WriteFile(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   const Options opt = Parse(argc, argv);
-  const sqhoi::bench::PlanFn plan_fn = sqhoi::bench::FindBenchModel(opt.model);
-  if (plan_fn == nullptr)
-    Fail("no linked model package '" + opt.model + "' (linked: " + sqhoi::bench::BenchModelNames() + ")");
   if (!opt.plot.empty() && !sqhoi::bench::kPlotAvailable) Fail("--plot needs a desktop build with OpenCV");
   if (!opt.variant.empty()) {
     const VariantName* chosen = nullptr;
@@ -160,25 +158,22 @@ int main(int argc, char** argv) {
       Fail("--variant " + opt.variant + " is not supported here (supported: " + SupportedVariants() + ")");
   }
   const KernelVariant variant = sqhoi::kernels::ActiveKernelVariant();
-  const sqhoi::Plan& plan = plan_fn();
+  // A packed package's layout fixes its convs' variant: --variant another one measures the portable package.
+  const sqhoi::bench::BenchPackage* package = sqhoi::bench::FindBenchPackage(opt.model, !opt.packed);
+  if (package != nullptr && !opt.variant.empty() && package->plan().target != sqhoi::Target::kPortable &&
+      sqhoi::FindTarget(package->plan().target)->isa != variant)
+    package = sqhoi::bench::FindBenchPackage(opt.model, true);
+  if (package == nullptr)
+    Fail("no linked model package '" + opt.model + "' (linked: " + sqhoi::bench::BenchModelNames() + ")");
+  const sqhoi::Plan& plan = package->plan();
 
-  // The arena the caller provides (64-byte aligned), as on the device.
+  // The arena the caller provides (64-byte aligned), as on the device: the only memory besides the package.
   const size_t arena_bytes = static_cast<size_t>((plan.arena_bytes + 63) / 64 * 64);
   std::unique_ptr<uint8_t, decltype(&std::free)> arena(static_cast<uint8_t*>(std::aligned_alloc(64, arena_bytes)),
                                                         &std::free);
   if (!arena) Fail("cannot allocate the arena");
   sqhoi::Runtime rt;
   Check(rt.Init(plan, arena.get(), static_cast<int64_t>(arena_bytes)), "Init");
-  // Packed filters (set up before the run, as a device would at boot) and the worker pool.
-  const int64_t packed_bytes = opt.packed ? sqhoi::PackedConvFiltersBytes(plan, variant) : 0;
-  std::unique_ptr<uint8_t, decltype(&std::free)> packed(
-      packed_bytes > 0 ? static_cast<uint8_t*>(std::aligned_alloc(64, static_cast<size_t>((packed_bytes + 63) / 64 * 64)))
-                       : nullptr,
-      &std::free);
-  if (packed_bytes > 0) {
-    if (!packed) Fail("cannot allocate the packed filters");
-    Check(rt.set_packed_filters(packed.get(), packed_bytes), "set_packed_filters");
-  }
   sqhoi::tools::StdThreadParallelFor pool(opt.threads);
   rt.set_parallel_for(pool.get());
 
@@ -219,10 +214,13 @@ int main(int argc, char** argv) {
   rt.set_observer({});
 
   r.model = opt.model;
+  r.package = package->package;
+  r.target = sqhoi::FindTarget(plan.target)->name;
   r.variant = CliName(variant);
   r.frames = opt.frames, r.warmup = opt.warmup;
   r.threads = opt.threads;  // conv kernels split over this many; other ops run on the calling thread
-  r.packed_filters_bytes = packed_bytes;
+  for (int32_t i = 0; i < plan.tensors.size; ++i)
+    if (plan.tensors[i].layout != sqhoi::WeightLayout::kPlain) r.packed_weights_bytes += plan.tensors[i].bytes;
   r.image_width = w, r.image_height = h;
   r.clip_frames = plan.config.frames;
   r.valid_frames = rt.valid_frames();  // after the last frame; earlier infers may have seen fewer

@@ -65,7 +65,8 @@ std::string ToJson(const Report& r) {
   j += "  \"tool\": \"sqhoi-bench\",\n  \"schema\": 1,\n";
   j += "  \"model\": " + Quote(r.model) + ",\n  \"variant\": " + Quote(r.variant) + ",\n";
   j += Format("  \"threads\": %d,\n  \"frames\": %d,\n  \"warmup\": %d,\n", r.threads, r.frames, r.warmup);
-  j += Format("  \"packed_filters_bytes\": %lld,\n", static_cast<long long>(r.packed_filters_bytes));
+  j += "  \"package\": " + Quote(r.package) + ",\n  \"target\": " + Quote(r.target) + ",\n";
+  j += Format("  \"packed_weights_bytes\": %lld,\n", static_cast<long long>(r.packed_weights_bytes));
   j += Format("  \"image\": {\"width\": %d, \"height\": %d},\n", r.image_width, r.image_height);
   j += Format("  \"clip_frames\": %d,\n  \"valid_frames\": %d,\n", r.clip_frames, r.valid_frames);
   j += Format("  \"arena_bytes\": %lld,\n  \"weights_bytes\": %lld,\n", static_cast<long long>(r.arena_bytes),
@@ -109,8 +110,9 @@ std::string ToText(const Report& r) {
   t += Format("sqhoi-bench: model %s, variant %s, %d thread(s), %d frames (+%d warm-up), %dx%d, T %d, valid %d\n",
               r.model.c_str(), r.variant.c_str(), r.threads, r.frames, r.warmup, r.image_width, r.image_height,
               r.clip_frames, r.valid_frames);
-  t += Format("arena %lld bytes, weights %lld bytes\n", static_cast<long long>(r.arena_bytes),
-              static_cast<long long>(r.weights_bytes));
+  t += Format("package %s (target %s): arena %lld bytes, weights %lld bytes (%lld of them packed), no other buffer\n",
+              r.package.c_str(), r.target.c_str(), static_cast<long long>(r.arena_bytes),
+              static_cast<long long>(r.weights_bytes), static_cast<long long>(r.packed_weights_bytes));
   t += Format("peak (%s): %.1f GMAC/s per core\n", r.peak.kernel, r.peak.gmacs_per_s);
   t += "              p50 ms    p90 ms    p99 ms    max ms  cpu p50 ms    GMAC  GMAC/s  of peak\n";
   const auto line = [&](const char* what, const Stats& s, const Stats& cpu, int64_t macs) {

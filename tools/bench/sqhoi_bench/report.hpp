@@ -28,8 +28,9 @@ struct KindRow {
 
 struct Report {
   std::string model, variant;
+  std::string package, target;  // the linked package that ran and its codegen target
   int32_t frames = 0, warmup = 0, threads = 1;
-  int64_t packed_filters_bytes = 0;  // 0: convs/linears ran on the plan's weights
+  int64_t packed_weights_bytes = 0;  // weights in a packed layout, part of weights_bytes (the blob)
   int32_t image_width = 0, image_height = 0, clip_frames = 0, valid_frames = 0;
   int64_t arena_bytes = 0, weights_bytes = 0;
   Stats push_frame_ms, infer_ms, push_frame_cpu_ms, infer_cpu_ms;

@@ -1,0 +1,66 @@
+// Package targets (sqhoi-codegen --target NAME): the kernels a package needs
+// and the layout its conv / linear weights are emitted in. One table: codegen
+// reads it to pack, ValidatePlan to check layouts, Runtime::Init to refuse a
+// CPU without the ISA. A new target (aarch64-i8mm, cortex-m55-helium) is one
+// Target value and one row here, plus its packed layout in kernels/.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/dispatch.hpp"
+#include "runtime/plan.hpp"
+
+namespace sqhoi {
+
+struct TargetInfo {
+  Target target;
+  const char* enumerator;           // "kX86Avx512Vnni": how generated code names `target`
+  const char* name;                 // --target NAME, the generated header's kTargetName
+  kernels::KernelVariant isa;       // what the CPU must run (kScalar: every CPU)
+  WeightLayout int8_input_layout;   // weights of every conv / linear with an int8 input
+  const char* unsupported_message;  // Init's kUnsupported where the CPU lacks `isa`
+};
+
+inline constexpr TargetInfo kTargets[] = {
+    {Target::kPortable, "kPortable", "portable", kernels::KernelVariant::kScalar, WeightLayout::kPlain, nullptr},
+    {Target::kX86Avx2, "kX86Avx2", "x86-avx2", kernels::KernelVariant::kAvx2, WeightLayout::kPlain,
+     "runtime: package target x86-avx2 needs AVX2, which this CPU or build lacks"},
+    {Target::kX86Avx512Vnni, "kX86Avx512Vnni", "x86-avx512vnni", kernels::KernelVariant::kAvx512Vnni, WeightLayout::kVnni16x4,
+     "runtime: package target x86-avx512vnni needs AVX-512 VNNI (F, DQ, BW, VL, VNNI), which this CPU or build lacks"},
+    {Target::kAarch64DotProd, "kAarch64DotProd", "aarch64-dotprod", kernels::KernelVariant::kNeonDot, WeightLayout::kPlain,
+     "runtime: package target aarch64-dotprod needs the Armv8.2 dot product (ASIMDDP), which this CPU or build lacks"},
+};
+
+// The row of `target`; nullptr for a value outside the table.
+constexpr const TargetInfo* FindTarget(Target target) {
+  for (const TargetInfo& t : kTargets)
+    if (t.target == target) return &t;
+  return nullptr;
+}
+
+// How generated code and reports name a layout: "kPlain", "kVnni16x4".
+constexpr const char* WeightLayoutEnumerator(WeightLayout layout) {
+  switch (layout) {
+    case WeightLayout::kPlain: return "kPlain";
+    case WeightLayout::kVnni16x4: return "kVnni16x4";
+  }
+  return "?";
+}
+
+// The kernel variant whose packed layout `layout` is (kScalar for kPlain).
+kernels::KernelVariant LayoutVariant(WeightLayout layout);
+
+// Weights [O, KH, KW, C] as they are, a linear's [N, K] as the 1x1 filter [N, 1, 1, K].
+Shape WeightsAsFilter(const Shape& weights);
+
+// Bytes of int8 weights of `shape` in `layout`: elements for kPlain, else
+// kernels::PackedConv2dFilterBytes of the layout's variant (0: the layout
+// has no form for that shape, e.g. a depth its microkernel does not take).
+int64_t WeightLayoutBytes(WeightLayout layout, const Shape& weights);
+
+// The layout `target` gives the weights of a conv / linear reading `input`:
+// its int8_input_layout for an int8 input when that layout takes the shape,
+// else kPlain (int16-input 16x8 ops have no packed layout yet).
+WeightLayout WeightLayoutFor(const TargetInfo& target, DType input, const Shape& weights);
+
+}  // namespace sqhoi
