@@ -1,12 +1,11 @@
 #include "codegen/io/config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
+#include "codegen/io/input_file.hpp"
 #include "codegen/io/load_error.hpp"
 
 namespace sqhoi::codegen {
@@ -33,7 +32,7 @@ class FieldReader {
     if (!v.is_number_integer()) Fail(where, "expected an integer, found " + Kind(v));
     const auto x = v.get<int64_t>();
     if (x < min_value || x > std::numeric_limits<int32_t>::max())
-      Fail(where, "expected an integer >= " + std::to_string(min_value) + ", found " + v.dump());
+      Fail(where, "expected an integer >= " + std::to_string(min_value) + ", found " + JsonPreview(v));
     return static_cast<int32_t>(x);
   }
   int32_t Int(const std::string& field, int32_t min_value) {
@@ -44,12 +43,12 @@ class FieldReader {
     if (!v.is_number()) Fail(where, "expected a number, found " + Kind(v));
     const double x = v.get<double>();
     if (!std::isfinite(x) || std::fabs(x) > std::numeric_limits<float>::max())
-      Fail(where, "not a finite float32: " + v.dump());
+      Fail(where, "not a finite float32: " + JsonPreview(v));
     return static_cast<float>(x);
   }
   float PositiveFloat(const std::string& field) {
     const float x = Float(Get(field), field);
-    if (!(x > 0.0f)) Fail(field, "expected > 0, found " + Get(field).dump());
+    if (!(x > 0.0f)) Fail(field, "expected > 0, found " + JsonPreview(Get(field)));
     return x;
   }
 
@@ -98,12 +97,7 @@ class FieldReader {
 }  // namespace
 
 Config ParseConfig(const std::string& json_text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(json_text);
-  } catch (const json::exception& e) {
-    throw LoadError(source + ": invalid JSON: " + e.what());
-  }
+  const json root = ParseJson(json_text, source);
   if (!root.is_object()) throw LoadError(source + ": expected a JSON object at the top level");
   FieldReader r(root, source);
   Config c;
@@ -138,7 +132,7 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
   for (size_t i = 0; i < actions.size(); ++i) {
     const std::string where = "actions[" + std::to_string(i) + "]";
     if (!actions[i].is_array() || actions[i].size() != 2)
-      r.Fail(where, "expected [verb_index, noun_index], found " + actions[i].dump());
+      r.Fail(where, "expected [verb_index, noun_index], found " + JsonPreview(actions[i]));
     const int32_t verb = r.Int(actions[i][0], where + "[0]", 0);
     const int32_t noun = r.Int(actions[i][1], where + "[1]", 0);
     if (verb >= static_cast<int32_t>(c.verbs.size()))
@@ -147,7 +141,7 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
     if (noun >= static_cast<int32_t>(c.nouns.size()))
       r.Fail(where, "noun index " + std::to_string(noun) + " out of range (" +
                         std::to_string(c.nouns.size()) + " nouns)");
-    if (!unique.insert({verb, noun}).second) r.Fail(where, "duplicate action " + actions[i].dump());
+    if (!unique.insert({verb, noun}).second) r.Fail(where, "duplicate action " + JsonPreview(actions[i]));
     c.actions.emplace_back(verb, noun);
   }
   r.RejectExtraFields();
@@ -163,11 +157,7 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
 }
 
 Config LoadConfig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseConfig(text.str(), path);
+  return ParseConfig(ReadInputFile(path, kMaxJsonBytes), path);
 }
 
 }  // namespace sqhoi::codegen

@@ -1,9 +1,8 @@
 #include "codegen/io/model_info.hpp"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "codegen/io/input_file.hpp"
 #include "codegen/io/load_error.hpp"
 
 namespace sqhoi::codegen {
@@ -54,12 +53,7 @@ void Ints(const nlohmann::json& j, const char* name, T (&out)[N], const std::str
 }  // namespace
 
 sqhoi::HandModelTable ParseHandModel(const std::string& text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw LoadError(source + ": invalid JSON: " + e.what());
-  }
+  const nlohmann::json j = ParseJson(text, source);
   if (!j.is_object()) throw LoadError(source + ": expected a JSON object");
   sqhoi::HandModelTable h = {};
   Floats2(j, "rest_joints", h.rest_joints, source);
@@ -89,11 +83,7 @@ sqhoi::HandModelTable ParseHandModel(const std::string& text, const std::string&
 }
 
 sqhoi::HandModelTable LoadHandModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError("cannot open hand model '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseHandModel(ss.str(), path);
+  return ParseHandModel(ReadInputFile(path, kMaxJsonBytes), path);
 }
 
 }  // namespace sqhoi::codegen

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "codegen/io/input_file.hpp"
 #include "codegen/io/load_error.hpp"
 
 namespace sqhoi::codegen {
@@ -17,6 +18,8 @@ namespace {
 using nlohmann::json;
 
 constexpr uint64_t kMaxHeaderBytes = 100u << 20;  // the format's own limit
+// Far above any sqhoi checkpoint (paper fp32: 0.2 GB) or clip; what a desktop can hold.
+constexpr int64_t kMaxSafetensorsBytes = int64_t{16} << 30;
 
 int64_t DTypeSize(StDType t) { return t == StDType::kU8 ? 1 : 4; }
 
@@ -54,26 +57,26 @@ class HeaderReader {
     if (!shape.is_array()) Fail(name, "shape is not an array");
     uint64_t elements = 1;
     for (const json& dim : shape) {
-      if (!dim.is_number_unsigned()) Fail(name, "shape " + shape.dump() + " has a non-integer or negative dimension");
+      if (!dim.is_number_unsigned()) Fail(name, "shape " + JsonPreview(shape) + " has a non-integer or negative dimension");
       const uint64_t n = dim.get<uint64_t>();
       if (n != 0 && elements > (std::numeric_limits<uint64_t>::max() >> 3) / n)
-        Fail(name, "shape " + shape.dump() + " overflows");
+        Fail(name, "shape " + JsonPreview(shape) + " overflows");
       elements *= n;
       e.shape.push_back(static_cast<int64_t>(n));
     }
     const json& offsets = v["data_offsets"];
     if (!offsets.is_array() || offsets.size() != 2 || !offsets[0].is_number_unsigned() ||
         !offsets[1].is_number_unsigned())
-      Fail(name, "data_offsets must be [begin, end] non-negative integers, found " + offsets.dump());
+      Fail(name, "data_offsets must be [begin, end] non-negative integers, found " + JsonPreview(offsets));
     e.begin = offsets[0].get<uint64_t>();
     e.end = offsets[1].get<uint64_t>();
-    if (e.begin > e.end) Fail(name, "data_offsets " + offsets.dump() + ": begin after end");
+    if (e.begin > e.end) Fail(name, "data_offsets " + JsonPreview(offsets) + ": begin after end");
     if (e.end > data_bytes)
-      Fail(name, "data_offsets " + offsets.dump() + " out of bounds: data section has " +
+      Fail(name, "data_offsets " + JsonPreview(offsets) + " out of bounds: data section has " +
                      std::to_string(data_bytes) + " bytes");
     const uint64_t expected = elements * static_cast<uint64_t>(DTypeSize(e.dtype));
     if (expected != e.end - e.begin)
-      Fail(name, "shape " + shape.dump() + " x " + d + " is " + std::to_string(expected) +
+      Fail(name, "shape " + JsonPreview(shape) + " x " + d + " is " + std::to_string(expected) +
                      " bytes but data_offsets span " + std::to_string(e.end - e.begin));
     return e;
   }
@@ -87,6 +90,8 @@ json ParseHeader(const std::string& text, const std::string& source) {
   std::set<std::string> names;
   std::string duplicate;
   auto callback = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (depth >= kMaxJsonDepth)
+      throw LoadError(source + ": header JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     if (depth == 1 && event == json::parse_event_t::key) {
       const auto key = parsed.get<std::string>();
       if (!names.insert(key).second && duplicate.empty()) duplicate = key;
@@ -212,12 +217,11 @@ Safetensors ParseSafetensors(const std::vector<uint8_t>& file, const std::string
 }
 
 Safetensors LoadSafetensors(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const uint64_t size = CheckInputFile(path, kMaxSafetensorsBytes);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw LoadError(path + ": cannot open");
-  const std::streamoff size = in.tellg();
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
-  in.seekg(0);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
     throw LoadError(path + ": read failed");
   return ParseSafetensors(bytes, path);
 }

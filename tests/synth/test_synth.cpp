@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <tuple>
 #include <map>
 #include <set>
 #include <string>
@@ -236,6 +238,32 @@ TEST(Synth, BadInputNamesTheProblem) {
     FAIL() << "no error for a missing config";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/config.json"), std::string::npos) << e.what();
+  }
+}
+
+// A synth config number must be an integer in range: 16.9 is not truncated to 16,
+// 1e30 is not cast (undefined behaviour), and an action naming a missing verb fails.
+TEST(Synth, ConfigNumbersMustBeIntegersInRange) {
+  const std::string dir = ::testing::TempDir();
+  const auto write = [&](const std::string& frames, const std::string& action) {
+    const std::string path = dir + "/synth_config_numbers.json";
+    std::ofstream(path) << R"({"name": "n", "frames": )" << frames
+                        << R"(, "image_size": 32, "verbs": ["a"], "nouns": ["b"], "actions": [)" << action << "]}";
+    return path;
+  };
+  EXPECT_EQ(LoadSynthConfig(write("8", "[0, 0]")).frames, 8);
+  for (const auto& [frames, action, fragment] :
+       {std::tuple<std::string, std::string, std::string>{"16.9", "[0, 0]", "frames: expected an integer in 1..4096, found 16.9"},
+        {"1e30", "[0, 0]", "frames: expected an integer"},
+        {"0", "[0, 0]", "frames: expected an integer"},
+        {"8", "[1, 0]", "actions[0] verb: expected an integer in 0..0, found 1"},
+        {"8", "[0]", "actions[0]: expected [verb, noun]"}}) {
+    try {
+      LoadSynthConfig(write(frames, action));
+      ADD_FAILURE() << "no error for frames " << frames << " action " << action;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 
+#include "codegen/io/input_file.hpp"
 #include "codegen/io/safetensors.hpp"
 #include "tools/synth/synth.hpp"
 
@@ -103,14 +103,7 @@ std::vector<Clip> LoadDatasetSplit(const std::string& dir, const std::string& sp
   if (subset != "train" && subset != "test")
     throw std::runtime_error("dataset subset '" + subset + "' must be train or test");
   const std::string manifest = (std::filesystem::path(dir) / "splits" / (split + ".json")).string();
-  std::ifstream in(manifest);
-  if (!in) throw std::runtime_error("dataset: cannot open split manifest " + manifest);
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(manifest + " is not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = codegen::ParseJson(codegen::ReadInputFile(manifest, codegen::kMaxJsonBytes), manifest);
   if (!j.contains(subset) || !j[subset].is_array()) throw std::runtime_error(manifest + ": no '" + subset + "' list");
   std::vector<Clip> clips;
   for (const auto& f : j[subset]) {

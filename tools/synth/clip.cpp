@@ -8,37 +8,46 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "codegen/io/input_file.hpp"
 #include "codegen/io/safetensors.hpp"
 #include "tools/synth/synth.hpp"
 
 namespace sqhoi::synth {
 
+namespace {
+
+// An integer field in [lo, hi]: 16.9 or 1e30 is an error, never truncated.
+int ConfigInt(const nlohmann::json& v, const std::string& where, int lo, int hi) {
+  if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
+    throw std::runtime_error(where + ": expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                             ", found " + codegen::JsonPreview(v));
+  return static_cast<int>(v.get<int64_t>());
+}
+
+}  // namespace
+
 SynthConfig LoadSynthConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("synth: cannot open config '" + path + "'");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error("synth: config '" + path + "' is not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = codegen::ParseJson(codegen::ReadInputFile(path, codegen::kMaxJsonBytes), path);
+  const std::string where = "synth: config '" + path + "'";
   SynthConfig c;
   try {
     c.name = j.at("name").get<std::string>();
-    c.frames = j.at("frames").get<int>();
-    c.image_size = j.at("image_size").get<int>();
+    c.frames = ConfigInt(j.at("frames"), where + ": frames", 1, 4096);
+    c.image_size = ConfigInt(j.at("image_size"), where + ": image_size", 16, 4096);
     c.verbs = j.at("verbs").get<std::vector<std::string>>();
     c.nouns = j.at("nouns").get<std::vector<std::string>>();
-    for (const auto& a : j.at("actions")) c.actions.push_back({a.at(0).get<int>(), a.at(1).get<int>()});
-  } catch (const std::exception& e) {
-    throw std::runtime_error("synth: config '" + path + "': " + e.what());
+    const auto& actions = j.at("actions");
+    if (!actions.is_array() || actions.empty()) throw std::runtime_error(where + ": actions must be a non-empty array");
+    for (size_t i = 0; i < actions.size(); ++i) {
+      const auto& a = actions[i];
+      const std::string at = where + ": actions[" + std::to_string(i) + "]";
+      if (!a.is_array() || a.size() != 2) throw std::runtime_error(at + ": expected [verb, noun], found " + codegen::JsonPreview(a));
+      c.actions.push_back({ConfigInt(a[0], at + " verb", 0, static_cast<int>(c.verbs.size()) - 1),
+                           ConfigInt(a[1], at + " noun", 0, static_cast<int>(c.nouns.size()) - 1)});
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(where + ": " + e.what());
   }
-  for (size_t i = 0; i < c.actions.size(); ++i)
-    if (c.actions[i][0] < 0 || c.actions[i][0] >= static_cast<int>(c.verbs.size()) || c.actions[i][1] < 0 ||
-        c.actions[i][1] >= static_cast<int>(c.nouns.size()))
-      throw std::runtime_error("synth: config '" + path + "': action " + std::to_string(i) + " out of range");
-  if (c.frames < 1 || c.image_size < 16 || c.actions.empty())
-    throw std::runtime_error("synth: config '" + path + "': needs frames >= 1, image_size >= 16 and actions");
   return c;
 }
 
