@@ -7,11 +7,23 @@
 
 #include "codegen/io/input_file.hpp"
 #include "codegen/io/load_error.hpp"
+#include "runtime/plan_check.hpp"
 
 namespace sqhoi::codegen {
 namespace {
 
 using nlohmann::json;
+
+// Far above the paper config (T = 128, 256x256, widths <= 512, d = 512, 8 heads, 2 layers,
+// blocks 2): bounds that keep every size product and tensor count of codegen finite and
+// small, so a typo fails here instead of hanging or exhausting memory.
+constexpr int32_t kMaxFrames = 1024;
+constexpr int32_t kMaxImageSize = 2048;
+constexpr int32_t kMaxWidth = 4096;
+constexpr int32_t kMaxBlocks = 16;
+constexpr int32_t kMaxHeads = 64;
+constexpr int32_t kMaxLayers = 16;
+constexpr int64_t kMaxActivationElements = int64_t{1} << 26;  // paper: 2^20
 
 class FieldReader {
  public:
@@ -28,15 +40,17 @@ class FieldReader {
     return *it;
   }
 
-  int32_t Int(const json& v, const std::string& where, int32_t min_value) const {
+  int32_t Int(const json& v, const std::string& where, int32_t min_value, int32_t max_value) const {
     if (!v.is_number_integer()) Fail(where, "expected an integer, found " + Kind(v));
-    const auto x = v.get<int64_t>();
-    if (x < min_value || x > std::numeric_limits<int32_t>::max())
-      Fail(where, "expected an integer >= " + std::to_string(min_value) + ", found " + JsonPreview(v));
-    return static_cast<int32_t>(x);
+    // Above INT64_MAX only an unsigned read is exact.
+    const bool huge = v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(max_value);
+    if (huge || v.get<int64_t>() < min_value || v.get<int64_t>() > max_value)
+      Fail(where, "expected an integer in " + std::to_string(min_value) + ".." + std::to_string(max_value) +
+                      ", found " + JsonPreview(v));
+    return static_cast<int32_t>(v.get<int64_t>());
   }
-  int32_t Int(const std::string& field, int32_t min_value) {
-    return Int(Get(field), field, min_value);
+  int32_t Int(const std::string& field, int32_t min_value, int32_t max_value) {
+    return Int(Get(field), field, min_value, max_value);
   }
 
   float Float(const json& v, const std::string& where) const {
@@ -71,6 +85,8 @@ class FieldReader {
   std::vector<std::string> Names(const std::string& field) {
     const json& v = Array(field, 0);
     if (v.empty()) Fail(field, "expected at least one name");
+    if (v.size() > static_cast<size_t>(kMaxClasses))
+      Fail(field, std::to_string(v.size()) + " names, above the runtime's " + std::to_string(kMaxClasses));
     std::vector<std::string> names;
     std::set<std::string> unique;
     for (size_t i = 0; i < v.size(); ++i) {
@@ -102,14 +118,15 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
   FieldReader r(root, source);
   Config c;
   c.name = r.String(r.Get("name"), "name");
-  c.frames = r.Int("frames", 1);
-  c.window = r.Int("window", 1);
-  c.image_size = r.Int("image_size", 32);
+  c.frames = r.Int("frames", 1, kMaxFrames);
+  c.window = r.Int("window", 1, kMaxFrames);
+  c.image_size = r.Int("image_size", 32, kMaxImageSize);
   for (const char* field : {"backbone_widths", "backbone_blocks"}) {
     const json& v = r.Array(field, 4);
     auto& dst = std::string(field) == "backbone_widths" ? c.backbone_widths : c.backbone_blocks;
     for (size_t i = 0; i < 4; ++i)
-      dst[i] = r.Int(v[i], std::string(field) + "[" + std::to_string(i) + "]", 1);
+      dst[i] = r.Int(v[i], std::string(field) + "[" + std::to_string(i) + "]", 1,
+                     std::string(field) == "backbone_widths" ? kMaxWidth : kMaxBlocks);
   }
   for (const char* field : {"mean", "std"}) {
     const json& v = r.Array(field, 3);
@@ -118,10 +135,10 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
   }
   for (size_t i = 0; i < 3; ++i)
     if (!(c.std[i] > 0.0f)) r.Fail("std[" + std::to_string(i) + "]", "expected > 0");
-  c.d_model = r.Int("d_model", 1);
-  c.heads = r.Int("heads", 1);
-  c.ffn = r.Int("ffn", 1);
-  c.layers = r.Int("layers", 1);
+  c.d_model = r.Int("d_model", 1, kMaxWidth);
+  c.heads = r.Int("heads", 1, kMaxHeads);
+  c.ffn = r.Int("ffn", 1, 4 * kMaxWidth);
+  c.layers = r.Int("layers", 1, kMaxLayers);
   c.layer_norm_eps = r.PositiveFloat("layer_norm_eps");
   c.batch_norm_eps = r.PositiveFloat("batch_norm_eps");
   c.verbs = r.Names("verbs");
@@ -133,8 +150,8 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
     const std::string where = "actions[" + std::to_string(i) + "]";
     if (!actions[i].is_array() || actions[i].size() != 2)
       r.Fail(where, "expected [verb_index, noun_index], found " + JsonPreview(actions[i]));
-    const int32_t verb = r.Int(actions[i][0], where + "[0]", 0);
-    const int32_t noun = r.Int(actions[i][1], where + "[1]", 0);
+    const int32_t verb = r.Int(actions[i][0], where + "[0]", 0, kMaxClasses - 1);
+    const int32_t noun = r.Int(actions[i][1], where + "[1]", 0, kMaxClasses - 1);
     if (verb >= static_cast<int32_t>(c.verbs.size()))
       r.Fail(where, "verb index " + std::to_string(verb) + " out of range (" +
                         std::to_string(c.verbs.size()) + " verbs)");
@@ -153,6 +170,13 @@ Config ParseConfig(const std::string& json_text, const std::string& source) {
     r.Fail("heads", "d_model " + std::to_string(c.d_model) + " not divisible by heads " +
                         std::to_string(c.heads));
   if (c.d_model % 2 != 0) r.Fail("d_model", "must be even (sine PE pairs)");
+  // conv1's output is the largest activation: (image_size / 2)^2 x widths[0].
+  const int64_t conv1_elements = int64_t{c.image_size / 2} * (c.image_size / 2) * c.backbone_widths[0];
+  if (conv1_elements > kMaxActivationElements)
+    r.Fail("image_size", "conv1's output of " + std::to_string(conv1_elements) + " elements (image_size " +
+                             std::to_string(c.image_size) + ", backbone_widths[0] " +
+                             std::to_string(c.backbone_widths[0]) + ") is above the limit of " +
+                             std::to_string(kMaxActivationElements));
   return c;
 }
 

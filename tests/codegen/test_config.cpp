@@ -84,13 +84,13 @@ TEST(ConfigRejects, WrongArrayLengths) {
 
 TEST(ConfigRejects, OutOfRangeValues) {
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["layers"] = 0; }), "c.json"); },
-                  {"field 'layers'", ">= 1"});
+                  {"field 'layers'", "in 1..16, found 0"});
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["std"][0] = 0.0; }), "c.json"); },
                   {"field 'std[0]'", "> 0"});
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["layer_norm_eps"] = -1.0; }), "c.json"); },
                   {"field 'layer_norm_eps'", "> 0"});
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["image_size"] = 16; }), "c.json"); },
-                  {"field 'image_size'", ">= 32"});
+                  {"field 'image_size'", "in 32..2048, found 16"});
 }
 
 TEST(ConfigRejects, FramesNotDivisibleByWindow) {
@@ -113,7 +113,7 @@ TEST(ConfigRejects, ActionsOutOfRangeMalformedOrDuplicate) {
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["actions"][2] = {0, 0}; }), "c.json"); },
                   {"field 'actions[2]'", "duplicate action"});
   ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["actions"][0] = {-1, 0}; }), "c.json"); },
-                  {"field 'actions[0][0]'", ">= 0"});
+                  {"field 'actions[0][0]'", "in 0..255, found -1"});
 }
 
 TEST(ConfigRejects, DuplicateOrEmptyNames) {
@@ -125,6 +125,47 @@ TEST(ConfigRejects, DuplicateOrEmptyNames) {
 
 TEST(ConfigRejects, UnreadableFile) {
   ExpectLoadError([] { LoadConfig("/nonexistent/config.json"); }, {"/nonexistent/config.json", "cannot open"});
+}
+
+}  // namespace
+}  // namespace sqhoi::codegen
+
+namespace sqhoi::codegen {
+namespace {
+
+// Sizes are bounded: a typo such as "layers": 2147483647 fails at load time,
+// naming the field and its range, instead of hanging codegen or exhausting memory.
+TEST(Config, SizesAboveTheirLimitsAreRejectedNamingTheField) {
+  using nlohmann::json;
+  const struct {
+    const char* field;
+    json value;
+    const char* fragment;
+  } cases[] = {
+      {"layers", 2147483647, "expected an integer in 1..16"},
+      {"layers", 4294967296.0, "expected an integer, found number"},
+      {"frames", json::number_unsigned_t{18446744073709551615ull}, "expected an integer in 1..1024"},
+      {"heads", -1, "expected an integer in 1..64"},
+      {"image_size", 100000, "expected an integer in 32..2048"},
+      {"d_model", 1.5, "expected an integer, found number"},
+  };
+  for (const auto& c : cases)
+    ExpectLoadError([&] { ParseConfig(Edited([&](json& j) { j[c.field] = c.value; }), "big.json"); },
+                    {"big.json", std::string("'") + c.field + "'", c.fragment});
+  ExpectLoadError([] { ParseConfig(Edited([](json& j) { j["backbone_blocks"][2] = 1000; }), "big.json"); },
+                  {"'backbone_blocks[2]'", "1..16"});
+  ExpectLoadError(
+      [] {
+        ParseConfig(Edited([](json& j) {
+                      j["image_size"] = 2048;
+                      j["backbone_widths"][0] = 4096;
+                    }),
+                    "big.json");
+      },
+      {"'image_size'", "conv1's output", "above the limit"});
+  ExpectLoadError(
+      [] { ParseConfig(Edited([](json& j) { j["verbs"] = json::array_t(300, "v"); }), "big.json"); },
+      {"'verbs'", "300 names"});
 }
 
 }  // namespace
