@@ -44,10 +44,11 @@ bool Packed(const Plan& p, int16_t weights) { return p.tensors[weights].layout !
 
 // Packed weights in the blob, read in place (the plan's own bias and input
 // zero point were folded in by codegen; the view carries them for validation).
-Status PackedWeights(const Plan& p, int16_t weights, int16_t bias, int16_t input, kernels::PackedConv2dFilter* out) {
+Status PackedWeights(const Plan& p, const uint8_t* arena, int16_t weights, int16_t bias, int16_t input,
+                     kernels::PackedConv2dFilter* out) {
   const TensorDesc& w = p.tensors[weights];
-  return kernels::PackedConv2dFilterAt(LayoutVariant(w.layout), WeightsAsFilter(w.shape), Bias(p, nullptr, bias),
-                                       p.tensors[input].q.zero_point, TensorBytes(p, nullptr, weights), w.bytes, out);
+  return kernels::PackedConv2dFilterAt(LayoutVariant(w.layout), WeightsAsFilter(w.shape), Bias(p, arena, bias),
+                                       p.tensors[input].q.zero_point, TensorBytes(p, arena, weights), w.bytes, out);
 }
 
 template <typename TIn, typename TOut>
@@ -77,7 +78,7 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
   }
   if (Packed(p, c.weights)) {
     kernels::PackedConv2dFilter filter;
-    SQHOI_RETURN_IF_ERROR(PackedWeights(p, c.weights, c.bias, c.input, &filter));
+    SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
     return kernels::Conv2dPacked(params, quant, input, filter, fused, output, context.parallel);
   }
   return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
@@ -154,7 +155,7 @@ Status RunLinear(const Plan& p, const LinearOp& l, uint8_t* arena) {
   const TensorView<const int8_t> x{In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
   if (Packed(p, l.weights)) {
     kernels::PackedConv2dFilter weights;
-    SQHOI_RETURN_IF_ERROR(PackedWeights(p, l.weights, l.bias, l.input, &weights));
+    SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, l.weights, l.bias, l.input, &weights));
     if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
       return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out16(p, arena, l.output), out2});
     return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out8(p, arena, l.output), out2});
