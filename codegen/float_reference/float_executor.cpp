@@ -38,30 +38,30 @@ class NodeRunner {
   }
   const TensorInfo& Info(const Node& n, size_t i) const { return g_.tensor(n.inputs[i]); }
 
-  void Exec(const Node& n, const NormalizeOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Normalize& op, std::vector<float>& out) {
     const std::vector<float>& x = Data(n, 0);  // the u8 frame, held as exact floats
     const int32_t ch = static_cast<int32_t>(op.mean.size());
     const int64_t pixels = static_cast<int64_t>(x.size()) / ch;
     std::vector<uint8_t> bytes(x.begin(), x.end());
     fref::NormalizeImage(bytes.data(), pixels, ch, op.mean.data(), op.std.data(), out.data());
   }
-  void Exec(const Node& n, const Conv2dOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Conv2d& op, std::vector<float>& out) {
     const TensorInfo& in = Info(n, 0);
     const TensorInfo& w = Info(n, 1);
     fref::ConvShape s{in.shape[0], in.shape[1], in.shape[2], w.shape[0], op.kernel_h, op.kernel_w, op.stride, op.pad};
     fref::Conv2dNhwc(Data(n, 0).data(), s, Data(n, 1).data(), Data(n, 2).data(), op.act == Activation::kRelu,
                      out.data());
   }
-  void Exec(const Node& n, const MaxPoolOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::MaxPool& op, std::vector<float>& out) {
     const TensorInfo& in = Info(n, 0);
     fref::MaxPool2dNhwc(Data(n, 0).data(), in.shape[0], in.shape[1], in.shape[2], op.kernel, op.stride, op.pad,
                         out.data());
   }
-  void Exec(const Node& n, const MeanOp&, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Mean&, std::vector<float>& out) {
     const int32_t cols = static_cast<int32_t>(out.size());
     fref::MeanRows(Data(n, 0).data(), static_cast<int64_t>(Data(n, 0).size()) / cols, cols, out.data());
   }
-  void Exec(const Node& n, const LinearOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Linear& op, std::vector<float>& out) {
     const TensorInfo& w = Info(n, 1);
     const int32_t out_dim = w.shape[0], in_dim = w.shape[1];
     const auto& x = Data(n, 0);
@@ -71,12 +71,12 @@ class NodeRunner {
     fref::Linear(x.data(), rows, in_dim, Data(n, 1).data(), Data(n, 2).data(), out_dim, op.act == Activation::kRelu,
                  out.data());
   }
-  void Exec(const Node& n, const LayerNormOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::LayerNorm& op, std::vector<float>& out) {
     const int32_t d = Info(n, 1).shape[0];
     fref::LayerNorm(Data(n, 0).data(), static_cast<int32_t>(Data(n, 0).size() / d), d, Data(n, 1).data(),
                     Data(n, 2).data(), op.eps, out.data());
   }
-  void Exec(const Node& n, const AttentionOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Attention& op, std::vector<float>& out) {
     const TensorInfo& q = Info(n, 0);
     const TensorInfo& k = Info(n, 1);
     const int32_t lq = q.shape[0], d = q.shape[1], lk = k.shape[0];
@@ -84,13 +84,13 @@ class NodeRunner {
     fref::Attention(Data(n, 0).data(), Data(n, 1).data(), Data(n, 2).data(), lq, lk, d, op.heads, mask.data(),
                     out.data());
   }
-  void Exec(const Node& n, const AddOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Add& op, std::vector<float>& out) {
     const auto& a = Data(n, 0);
     const auto& b = Data(n, 1);
     if (a.size() != out.size() || b.size() != out.size()) Fail(n.output, "add of mismatched sizes");
     fref::Add(a.data(), b.data(), static_cast<int64_t>(out.size()), op.act == Activation::kRelu, out.data());
   }
-  void Exec(const Node& n, const ConcatOp&, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Concat&, std::vector<float>& out) {
     size_t at = 0;
     for (size_t i = 0; i < n.inputs.size(); ++i) {
       const auto& x = Data(n, i);
@@ -100,19 +100,19 @@ class NodeRunner {
     }
     if (at != out.size()) Fail(n.output, "concat inputs do not fill the output");
   }
-  void Exec(const Node& n, const SliceRowsOp& op, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::SliceRows& op, std::vector<float>& out) {
     const auto& x = Data(n, 0);
     const int64_t cols = Info(n, 0).shape.back();
     if ((op.begin + op.count) * cols > static_cast<int64_t>(x.size()) || op.count * cols != static_cast<int64_t>(out.size()))
       Fail(n.output, "slice out of range");
     std::copy(x.begin() + op.begin * cols, x.begin() + (op.begin + op.count) * cols, out.begin());
   }
-  void Exec(const Node& n, const ReshapeOp&, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::Reshape&, std::vector<float>& out) {
     const auto& x = Data(n, 0);
     if (x.size() != out.size()) Fail(n.output, "reshape changes the element count");
     out = x;
   }
-  void Exec(const Node& n, const SuperquadricDecodeOp&, std::vector<float>& out) {
+  void Exec(const Node& n, const graph::SuperquadricDecode&, std::vector<float>& out) {
     if (Data(n, 0).size() != 11 || out.size() != 11) Fail(n.output, "superquadric decode needs 11 values");
     fref::DecodeSuperquadric(Data(n, 0).data(), out.data());
   }

@@ -12,7 +12,7 @@ const TensorInfo& Graph::tensor(const std::string& name) const {
   return it->second;
 }
 
-std::vector<uint8_t> AttentionMask(const AttentionOp& op, int32_t lq, int32_t lk, int32_t valid) {
+std::vector<uint8_t> AttentionMask(const graph::Attention& op, int32_t lq, int32_t lk, int32_t valid) {
   std::vector<uint8_t> mask(static_cast<size_t>(lq) * lk, 1);
   for (int32_t i = 0; i < lq; ++i)
     for (int32_t j = 0; j < lk; ++j) {
@@ -30,17 +30,17 @@ const char* OpName(const OpParams& op) {
   return std::visit(
       [](const auto& p) -> const char* {
         using T = std::decay_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, NormalizeOp>) return "normalize";
-        else if constexpr (std::is_same_v<T, Conv2dOp>) return "conv2d";
-        else if constexpr (std::is_same_v<T, MaxPoolOp>) return "maxpool";
-        else if constexpr (std::is_same_v<T, MeanOp>) return "mean";
-        else if constexpr (std::is_same_v<T, LinearOp>) return "linear";
-        else if constexpr (std::is_same_v<T, LayerNormOp>) return "layernorm";
-        else if constexpr (std::is_same_v<T, AttentionOp>) return "attention";
-        else if constexpr (std::is_same_v<T, AddOp>) return "add";
-        else if constexpr (std::is_same_v<T, ConcatOp>) return "concat";
-        else if constexpr (std::is_same_v<T, SliceRowsOp>) return "slice_rows";
-        else if constexpr (std::is_same_v<T, ReshapeOp>) return "reshape";
+        if constexpr (std::is_same_v<T, graph::Normalize>) return "normalize";
+        else if constexpr (std::is_same_v<T, graph::Conv2d>) return "conv2d";
+        else if constexpr (std::is_same_v<T, graph::MaxPool>) return "maxpool";
+        else if constexpr (std::is_same_v<T, graph::Mean>) return "mean";
+        else if constexpr (std::is_same_v<T, graph::Linear>) return "linear";
+        else if constexpr (std::is_same_v<T, graph::LayerNorm>) return "layernorm";
+        else if constexpr (std::is_same_v<T, graph::Attention>) return "attention";
+        else if constexpr (std::is_same_v<T, graph::Add>) return "add";
+        else if constexpr (std::is_same_v<T, graph::Concat>) return "concat";
+        else if constexpr (std::is_same_v<T, graph::SliceRows>) return "slice_rows";
+        else if constexpr (std::is_same_v<T, graph::Reshape>) return "reshape";
         else return "superquadric_decode";
       },
       op);

@@ -36,66 +36,74 @@ struct TensorInfo {
 
 enum class Activation : uint8_t { kNone, kRelu };
 
-// inputs: [u8 image HWC]; out = (x / 255 - mean[c]) / std[c]. Kept explicit
-// (not folded into conv1) so the float zero padding of conv1 matches PyTorch.
-struct NormalizeOp {
-  std::vector<float> mean, std;
-};
-// inputs: [x HWC, weight OHWI, bias O]; symmetric zero padding.
-struct Conv2dOp {
-  int32_t kernel_h = 1, kernel_w = 1, stride = 1, pad = 0;
-  Activation act = Activation::kNone;
-};
-// inputs: [x HWC]; padding cells are -inf (never chosen).
-struct MaxPoolOp {
-  int32_t kernel = 3, stride = 2, pad = 1;
-};
-// inputs: [x]; mean over every axis but the last: [..., C] -> [C].
-struct MeanOp {};
-// inputs: [x [rows, in], weight [out, in], bias [out]]; y = x W^T + b per row.
-struct LinearOp {
-  Activation act = Activation::kNone;
-};
-// inputs: [x [rows, d], gamma [d], beta [d]]; normalizes each row.
-struct LayerNormOp {
-  float eps = 1e-5f;
-};
-
 // Which keys a query may see, given the clip's `valid` frame count.
 enum class MaskKind : uint8_t {
   kNone,        // every key
   kKeyPadding,  // key j visible iff j < key_offset or j - key_offset < valid
   kBlock,       // query n sees key j iff n*block <= j < (n+1)*block and j < valid
 };
+
+// The parameters of each graph node kind (Node::op). Their own names, apart
+// from the plan's op structs of runtime/plan.hpp (sqhoi::ConvOp, ...), which
+// lowering turns them into.
+namespace graph {
+
+// inputs: [u8 image HWC]; out = (x / 255 - mean[c]) / std[c]. Kept explicit
+// (not folded into conv1) so the float zero padding of conv1 matches PyTorch.
+struct Normalize {
+  std::vector<float> mean, std;
+};
+// inputs: [x HWC, weight OHWI, bias O]; symmetric zero padding.
+struct Conv2d {
+  int32_t kernel_h = 1, kernel_w = 1, stride = 1, pad = 0;
+  Activation act = Activation::kNone;
+};
+// inputs: [x HWC]; padding cells are -inf (never chosen).
+struct MaxPool {
+  int32_t kernel = 3, stride = 2, pad = 1;
+};
+// inputs: [x]; mean over every axis but the last: [..., C] -> [C].
+struct Mean {};
+// inputs: [x [rows, in], weight [out, in], bias [out]]; y = x W^T + b per row.
+struct Linear {
+  Activation act = Activation::kNone;
+};
+// inputs: [x [rows, d], gamma [d], beta [d]]; normalizes each row.
+struct LayerNorm {
+  float eps = 1e-5f;
+};
+
 // inputs: [q [Lq, d], k [Lk, d], v [Lk, d]] (already projected). Per head h
 // (contiguous d/heads columns): softmax(q_h k_h^T / sqrt(d_head)) v_h, heads
 // concatenated back to [Lq, d]. A query with every key masked outputs 0.
-struct AttentionOp {
+struct Attention {
   int32_t heads = 1;
   MaskKind mask = MaskKind::kNone;
   int32_t key_offset = 0;  // kKeyPadding: leading keys never masked (tokens)
   int32_t block = 1;       // kBlock: window t
 };
 // inputs: [a, b] same element count (b may be a kConstant, e.g. a PE table).
-struct AddOp {
+struct Add {
   Activation act = Activation::kNone;
 };
 // inputs: [a, b, ...]; output = their data back to back (row-major, so
 // [r1, c] ++ [r2, c] is a row concat and [n] ++ [m] is a vector concat).
-struct ConcatOp {};
+struct Concat {};
 // inputs: [x [rows, cols]]; output = rows [begin, begin + count).
-struct SliceRowsOp {
+struct SliceRows {
   int32_t begin = 0, count = 1;
 };
 // inputs: [x]; same data, the output TensorInfo carries the new shape.
-struct ReshapeOp {};
+struct Reshape {};
 // inputs: [theta_raw [11]] -> theta [11]: e = 0.1 + 1.8 sigmoid, a = 0.005 +
 // softplus (PyTorch threshold 20), rotation and translation unchanged.
-struct SuperquadricDecodeOp {};
+struct SuperquadricDecode {};
 
-using OpParams = std::variant<NormalizeOp, Conv2dOp, MaxPoolOp, MeanOp, LinearOp, LayerNormOp,
-                              AttentionOp, AddOp, ConcatOp, SliceRowsOp, ReshapeOp,
-                              SuperquadricDecodeOp>;
+}  // namespace graph
+
+using OpParams = std::variant<graph::Normalize, graph::Conv2d, graph::MaxPool, graph::Mean, graph::Linear,
+                              graph::LayerNorm, graph::Attention, graph::Add, graph::Concat, graph::SliceRows,
+                              graph::Reshape, graph::SuperquadricDecode>;
 
 struct Node {
   std::string output;               // tensor written (the tap name)
@@ -126,7 +134,7 @@ struct Graph {
 
 // The mask of an attention node for a clip with `valid` present frames:
 // [lq * lk], 1 = query i may see key j. Shared by the float executor and codegen.
-std::vector<uint8_t> AttentionMask(const AttentionOp& op, int32_t lq, int32_t lk, int32_t valid);
+std::vector<uint8_t> AttentionMask(const graph::Attention& op, int32_t lq, int32_t lk, int32_t valid);
 
 // One line per node: "<subgraph> <op> <output> [shape] <- <inputs>", then
 // totals (nodes, weight floats). Deterministic; for reports, diffs and debugging.

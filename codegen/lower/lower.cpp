@@ -69,7 +69,7 @@ class Lowerer {
     for (const std::string& l : opt_.int16_linears) {
       const auto it = std::find_if(g_.temporal.nodes.begin(), g_.temporal.nodes.end(),
                                    [&](const Node& n) { return n.output == l; });
-      if (it == g_.temporal.nodes.end() || !std::holds_alternative<LinearOp>(it->op))
+      if (it == g_.temporal.nodes.end() || !std::holds_alternative<graph::Linear>(it->op))
         throw std::runtime_error("lower: int16 linear '" + l + "' is not a linear node of the temporal subgraph");
     }
     if (opt_.int16_backbone && !opt_.fuse_residuals)
@@ -268,12 +268,12 @@ class Lowerer {
     const auto& readers = readers_;
     std::set<std::string> outputs(g_.temporal.outputs.begin(), g_.temporal.outputs.end());
     for (const Node& n : g_.temporal.nodes) {
-      if (!std::holds_alternative<AddOp>(n.op) && !std::holds_alternative<ConcatOp>(n.op)) continue;
+      if (!std::holds_alternative<graph::Add>(n.op) && !std::holds_alternative<graph::Concat>(n.op)) continue;
       if (!opt_.int16_streams.count(n.output.substr(0, n.output.find('.'))) || outputs.count(n.output)) continue;
       const auto r = readers.find(n.output);
       if (r == readers.end()) continue;
       const bool stream = std::all_of(r->second.begin(), r->second.end(), [](const Node* reader) {
-        return std::holds_alternative<AddOp>(reader->op) || std::holds_alternative<LayerNormOp>(reader->op);
+        return std::holds_alternative<graph::Add>(reader->op) || std::holds_alternative<graph::LayerNorm>(reader->op);
       });
       if (stream) int16_outputs_.insert(n.output);
     }
@@ -283,7 +283,7 @@ class Lowerer {
   // tensor (the 16x8 backbone's int16 frame features and their sums with the PE).
   sqhoi::DType OutputType(const Node& n) const {
     if (int16_outputs_.count(n.output)) return sqhoi::DType::kInt16;
-    if (std::holds_alternative<AddOp>(n.op) || std::holds_alternative<ConcatOp>(n.op))
+    if (std::holds_alternative<graph::Add>(n.op) || std::holds_alternative<graph::Concat>(n.op))
       for (const std::string& in : n.inputs) {
         const auto it = index_.find(in);
         if (it != index_.end() && p_.tensors[it->second].dtype == sqhoi::DType::kInt16) return sqhoi::DType::kInt16;
@@ -308,11 +308,11 @@ class Lowerer {
     const auto fusable_conv = [&](const std::string& name) {
       const auto it = position.find(name);
       if (it == position.end() || readers[name] != 1) return false;
-      const auto* conv = std::get_if<Conv2dOp>(&sg.nodes[it->second].op);
+      const auto* conv = std::get_if<graph::Conv2d>(&sg.nodes[it->second].op);
       return conv != nullptr && conv->act == Activation::kNone;
     };
     for (const Node& n : sg.nodes) {
-      if (!std::holds_alternative<AddOp>(n.op) || n.inputs.size() != 2 || n.inputs[0] == n.inputs[1]) continue;
+      if (!std::holds_alternative<graph::Add>(n.op) || n.inputs.size() != 2 || n.inputs[0] == n.inputs[1]) continue;
       int best = -1;
       for (int k = 0; k < 2; ++k) {
         if (!fusable_conv(n.inputs[k])) continue;
@@ -330,14 +330,14 @@ class Lowerer {
     std::visit([&](const auto& op) { Lower(n, op); }, n.op);
   }
 
-  void Lower(const Node& n, const NormalizeOp& op) {
+  void Lower(const Node& n, const graph::Normalize& op) {
     if (n.inputs.size() != 1 || index_.at(n.inputs[0]) != p_.frame_input)
       throw std::runtime_error("lower: normalize node '" + n.output + "' must read the frame input");
     normalized_ = n.output;
     normalize_ = op;
   }
 
-  void Lower(const Node& n, const Conv2dOp& op) {
+  void Lower(const Node& n, const graph::Conv2d& op) {
     const TensorInfo& w = g_.tensor(n.inputs.at(1));
     if (w.shape.size() != 4) throw std::runtime_error("lower: conv weight '" + w.name + "' must be OHWI");
     const int32_t out_c = w.shape[0], in_c = w.shape[3];
@@ -400,7 +400,7 @@ class Lowerer {
     EmitOp(OpKind::kConv, p_.convs.size() - 1, module);
   }
 
-  // The Add's numerics exactly as Lower(AddOp) computes them; ADD is
+  // The Add's numerics exactly as Lower(graph::Add) computes them; ADD is
   // symmetric, so the conv result may be either of its inputs.
   void FuseResidual(const Node& add, size_t conv_input, const QuantParams& conv_q, sqhoi::ConvOp& c) {
     c.residual = In(add, 1 - conv_input, opt_.int16_backbone);
@@ -420,7 +420,7 @@ class Lowerer {
     c.conv_scale = conv_input == 0 ? r.input1 : r.input2;
     c.residual_scale = conv_input == 0 ? r.input2 : r.input1;
     c.sum_scale = r.output;
-    c.act = ActFor(std::get<AddOp>(add.op).act, out_q, BackboneType());
+    c.act = ActFor(std::get<graph::Add>(add.op).act, out_q, BackboneType());
   }
 
   // The backbone's activation type (16x8 or int8) and its quantization.
@@ -445,8 +445,8 @@ class Lowerer {
     }
   }
 
-  void Lower(const Node& n, const MaxPoolOp& op) {
-    MaxPoolOp_ m;
+  void Lower(const Node& n, const graph::MaxPool& op) {
+    sqhoi::MaxPoolOp m;
     m.input = In(n, 0, opt_.int16_backbone);
     m.kernel_h = m.kernel_w = op.kernel;
     m.stride_h = m.stride_w = op.stride;
@@ -456,7 +456,7 @@ class Lowerer {
     EmitOp(OpKind::kMaxPool, p_.max_pools.size() - 1, n.output);
   }
 
-  void Lower(const Node& n, const MeanOp&) {
+  void Lower(const Node& n, const graph::Mean&) {
     sqhoi::MeanRowsOp m;
     m.input = In(n, 0, opt_.int16_backbone);  // 16x8: int16 pixels -> int16 frame features
     const Shape& s = p_.tensors[m.input].shape;
@@ -472,11 +472,11 @@ class Lowerer {
     EmitOp(OpKind::kMeanRows, p_.means.size() - 1, n.output);
   }
 
-  void Lower(const Node& n, const LinearOp& op) {
+  void Lower(const Node& n, const graph::Linear& op) {
     const TensorInfo& w = g_.tensor(n.inputs.at(1));
     if (w.shape.size() != 2) throw std::runtime_error("lower: linear weight '" + w.name + "' must be [out, in]");
     const int32_t out_f = w.shape[0];
-    LinearOp_ l;
+    sqhoi::LinearOp l;
     l.input = In(n, 0, true);  // int16: 16x8 (the int16 frame features)
     const bool int16_input = p_.tensors[l.input].dtype == sqhoi::DType::kInt16;
     const QuantParams in_q = p_.tensors[l.input].q;
@@ -502,8 +502,8 @@ class Lowerer {
     EmitOp(OpKind::kLinear, p_.linears.size() - 1, module);
   }
 
-  void Lower(const Node& n, const LayerNormOp& op) {
-    LayerNormOp_ ln;
+  void Lower(const Node& n, const graph::LayerNorm& op) {
+    sqhoi::LayerNormOp ln;
     ln.input = In(n, 0, true);
     const std::vector<float>& gamma = Data(n, 1);
     const std::vector<float>& beta = Data(n, 2);
@@ -513,7 +513,7 @@ class Lowerer {
     // the parts takes the concat's params, so the concat is a copy.
     const auto r = readers_.find(n.output);
     const bool joined = r != readers_.end() && r->second.size() == 1 &&
-                        std::holds_alternative<ConcatOp>(r->second[0]->op) &&
+                        std::holds_alternative<graph::Concat>(r->second[0]->op) &&
                         OutputType(*r->second[0]) == sqhoi::DType::kInt8;
     const QuantParams out_q = Calibrated(joined ? r->second[0]->output : n.output);
     std::vector<Requantizer> scale(static_cast<size_t>(cols));
@@ -534,8 +534,8 @@ class Lowerer {
     EmitOp(OpKind::kLayerNorm, p_.layer_norms.size() - 1, module);
   }
 
-  void Lower(const Node& n, const AttentionOp& op) {
-    AttentionOp_ a;
+  void Lower(const Node& n, const graph::Attention& op) {
+    sqhoi::AttentionOp a;
     a.q = In(n, 0);
     a.k = In(n, 1);
     a.v = In(n, 2);
@@ -602,9 +602,9 @@ class Lowerer {
     return b;
   }
 
-  void Lower(const Node& n, const AddOp& op) {
+  void Lower(const Node& n, const graph::Add& op) {
     if (fused_adds_.count(n.output)) return;  // computed by its conv
-    AddOp_ a;
+    sqhoi::AddOp a;
     const sqhoi::DType out_type = OutputType(n);
     const bool wide = out_type == sqhoi::DType::kInt16;
     a.input1 = In(n, 0, wide);
@@ -630,11 +630,11 @@ class Lowerer {
     EmitOp(OpKind::kAdd, p_.adds.size() - 1, n.output);
   }
 
-  void Lower(const Node& n, const ConcatOp&) {
-    if (n.inputs.empty() || n.inputs.size() > static_cast<size_t>(ConcatOp_::kMaxInputs))
+  void Lower(const Node& n, const graph::Concat&) {
+    if (n.inputs.empty() || n.inputs.size() > static_cast<size_t>(sqhoi::ConcatOp::kMaxInputs))
       throw std::runtime_error("lower: concat '" + n.output + "' has " + std::to_string(n.inputs.size()) +
                                " inputs; expected 1..4");
-    ConcatOp_ c;
+    sqhoi::ConcatOp c;
     const sqhoi::DType out_type = OutputType(n);
     const QuantParams out_q = Calibrated(n.output, out_type);
     for (size_t i = 0; i < n.inputs.size(); ++i) {
@@ -647,17 +647,17 @@ class Lowerer {
     EmitOp(OpKind::kConcat, p_.concats.size() - 1, n.output);
   }
 
-  void Lower(const Node& n, const SliceRowsOp& op) {
+  void Lower(const Node& n, const graph::SliceRows& op) {
     const int16_t x = In(n, 0, true);
     const Shape& s = p_.tensors[x].shape;
     const int64_t cols = s.rank == 1 ? 1 : s.elements() / s.dims[0];
     View(n.output, x, int64_t{op.begin} * cols * DTypeBytes(p_.tensors[x].dtype));
   }
 
-  void Lower(const Node& n, const ReshapeOp&) { View(n.output, In(n, 0, true), 0); }
+  void Lower(const Node& n, const graph::Reshape&) { View(n.output, In(n, 0, true), 0); }
 
-  void Lower(const Node& n, const SuperquadricDecodeOp&) {
-    LutOp_ l;
+  void Lower(const Node& n, const graph::SuperquadricDecode&) {
+    sqhoi::LutOp l;
     l.input = In(n, 0, true);
     p_.theta_raw = l.input;
     if (p_.tensors[l.input].shape.elements() != kThetaSize)
@@ -735,13 +735,6 @@ class Lowerer {
     return false;
   }
 
-  using MaxPoolOp_ = sqhoi::MaxPoolOp;
-  using LinearOp_ = sqhoi::LinearOp;
-  using LayerNormOp_ = sqhoi::LayerNormOp;
-  using AttentionOp_ = sqhoi::AttentionOp;
-  using AddOp_ = sqhoi::AddOp;
-  using ConcatOp_ = sqhoi::ConcatOp;
-  using LutOp_ = sqhoi::LutOp;
 
   const Graph& g_;
   const Observations& obs_;
@@ -759,7 +752,7 @@ class Lowerer {
   int32_t step_ = 0;
   bool in_frame_ = true;
   std::string normalized_;
-  NormalizeOp normalize_;
+  graph::Normalize normalize_;
   bool normalize_folded_ = false;
 };
 

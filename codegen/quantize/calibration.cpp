@@ -134,7 +134,7 @@ int32_t ParseCount(const std::string& text, const std::string& spec) {
 
 void ObserveScores(const Graph& g, const TensorMap& values, int32_t valid, Observations& obs) {
   for (const Node& n : g.temporal.nodes) {
-    const auto* op = std::get_if<AttentionOp>(&n.op);
+    const auto* op = std::get_if<graph::Attention>(&n.op);
     if (!op) continue;
     const std::vector<float>& q = values.at(n.inputs.at(0));
     const std::vector<float>& k = values.at(n.inputs.at(1));

@@ -222,11 +222,11 @@ TEST(GraphBuilder, RejectsACheckpointThatDoesNotMatchTheConfig) {
 }
 
 TEST(AttentionMask, KeyPaddingKeepsLeadingTokensAndBlockMaskKeepsWindowsOfPresentFrames) {
-  const auto pad = AttentionMask(AttentionOp{1, MaskKind::kKeyPadding, 1, 1}, 2, 5, 2);
+  const auto pad = AttentionMask(graph::Attention{1, MaskKind::kKeyPadding, 1, 1}, 2, 5, 2);
   EXPECT_EQ(pad, std::vector<uint8_t>({1, 1, 1, 0, 0, 1, 1, 1, 0, 0}));
-  const auto block = AttentionMask(AttentionOp{1, MaskKind::kBlock, 0, 2}, 3, 6, 3);
+  const auto block = AttentionMask(graph::Attention{1, MaskKind::kBlock, 0, 2}, 3, 6, 3);
   EXPECT_EQ(block, std::vector<uint8_t>({1, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(AttentionMask(AttentionOp{}, 2, 2, 1), std::vector<uint8_t>(4, 1));
+  EXPECT_EQ(AttentionMask(graph::Attention{}, 2, 2, 1), std::vector<uint8_t>(4, 1));
 }
 
 }  // namespace
