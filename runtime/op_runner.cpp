@@ -1,5 +1,6 @@
 #include "runtime/op_runner.hpp"
 
+#include <concepts>
 #include <cstring>
 
 #include "kernels/dispatch.hpp"
@@ -33,6 +34,16 @@ int32_t Cols(const TensorDesc& t) { return t.shape.dims[t.shape.rank - 1]; }
 int32_t Rows(const TensorDesc& t) { return static_cast<int32_t>(t.shape.elements() / Cols(t)); }
 Shape Nhwc(const Shape& hwc) { return MakeShape(1, hwc[0], hwc[1], hwc[2]); }
 ref::ActivationRange Act(const ActRange& a) { return {a.min, a.max}; }
+
+// What every op's Run gets besides its params (one signature for every kind,
+// so RunOp can call Run for whichever kind an op has).
+struct RunArgs {
+  const Plan& plan;
+  int32_t index;  // of the params in their kind's table
+  uint8_t* arena;
+  int32_t valid;  // present frames of the clip (attention masks)
+  const KernelContext& context;
+};
 
 TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias) {
   if (bias == kNoTensor) return {};
@@ -71,8 +82,11 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
 }
 
 // int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
-Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
-  const ConvOp& c = p.convs[index];
+Status Run(const ConvOp& c, const RunArgs& a) {
+  const Plan& p = a.plan;
+  uint8_t* arena = a.arena;
+  const int32_t index = a.index;
+  const KernelContext& context = a.context;
   const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
   if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
                          : RunConvAs<int16_t, int8_t>(p, index, arena, context);
@@ -80,7 +94,9 @@ Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext
                : RunConvAs<int8_t, int8_t>(p, index, arena, context);
 }
 
-Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
+Status Run(const MaxPoolOp& m, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   ref::MaxPool2dParams params;
   params.filter_h = m.kernel_h;
   params.filter_w = m.kernel_w;
@@ -95,7 +111,9 @@ Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
   return kernels::MaxPool2d(params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
 }
 
-Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
+Status Run(const AddOp& a, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   const TensorDesc &x = p.tensors[a.input1], &y = p.tensors[a.input2], &out = p.tensors[a.output];
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
@@ -113,7 +131,9 @@ Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
                            {In8(p, arena, a.input2), out.shape}, o);
 }
 
-Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
+Status Run(const MeanRowsOp& m, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   const TensorDesc &in = p.tensors[m.input], &out = p.tensors[m.output];
   const Shape in4 = in.shape.rank == 3 ? Nhwc(in.shape) : MakeShape(1, Rows(in), 1, Cols(in));
   const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
@@ -125,8 +145,11 @@ Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
   return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
-Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
-  const LinearOp& l = p.linears[index];
+Status Run(const LinearOp& l, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
+  const int32_t index = args.index;
+  const KernelContext& context = args.context;
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
   if (Wide(p, l.input)) {  // 16x8
@@ -150,7 +173,9 @@ Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
                              {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
 }
 
-Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
+Status Run(const LayerNormOp& l, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   const TensorDesc& in = p.tensors[l.input];
   ref::LayerNormParams params;
   params.channels = Cols(in);
@@ -190,7 +215,10 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
   return Status::Ok();
 }
 
-Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+Status Run(const AttentionOp& a, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
+  const int32_t valid = args.valid;
   const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
   if (wide_scores) {
     return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid)
@@ -213,10 +241,12 @@ Status ConcatInput(const TensorDesc& in, const TensorDesc& out, const Requantize
                                     {reinterpret_cast<const TIn*>(src), flat}, {reinterpret_cast<TOut*>(dst), flat});
 }
 
-Status RunConcat(const Plan& p, const ConcatOp& c, uint8_t* arena) {
+Status Run(const ConcatOp& c, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   const TensorDesc& out = p.tensors[c.output];
   uint8_t* dst = ArenaBytes(p, arena, c.output);
-  for (int i = 0; i < ConcatOp::kMaxInputs && c.inputs[i] != kNoTensor; ++i) {
+  for (int i = 0; i < kConcatMaxInputs && c.inputs[i] != kNoTensor; ++i) {
     const TensorDesc& in = p.tensors[c.inputs[i]];
     const uint8_t* src = TensorBytes(p, arena, c.inputs[i]);
     const Requantizer& s = c.input_scales[i];
@@ -242,41 +272,35 @@ Status RunLutOf(const Plan& p, const LutOp& l, const TIn* in, uint8_t* arena) {
   return Status::Ok();
 }
 
-Status RunLut(const Plan& p, const LutOp& l, uint8_t* arena) {
+Status Run(const LutOp& l, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
   if (Wide(p, l.input)) return RunLutOf(p, l, In16(p, arena, l.input), arena);
   return RunLutOf(p, l, In8(p, arena, l.input), arena);
 }
 
 }  // namespace
 
+// The first kWrite field of the op's params.
 int16_t OpOutput(const Plan& p, const Op& op) {
-  switch (op.kind) {
-    case OpKind::kConv: return p.convs[op.index].output;
-    case OpKind::kMaxPool: return p.max_pools[op.index].output;
-    case OpKind::kAdd: return p.adds[op.index].output;
-    case OpKind::kMeanRows: return p.means[op.index].output;
-    case OpKind::kLinear: return p.linears[op.index].output;
-    case OpKind::kLayerNorm: return p.layer_norms[op.index].output;
-    case OpKind::kAttention: return p.attentions[op.index].output;
-    case OpKind::kConcat: return p.concats[op.index].output;
-    case OpKind::kLut: return p.luts[op.index].output;
-  }
-  return kNoTensor;
+  return VisitOp(p, op, kNoTensor, [](const auto& params) {
+    int16_t output = kNoTensor;
+    ForEachField(params, [&](auto field, const auto& value) {
+      if constexpr (decltype(field)::role == FieldRole::kWrite)
+        ForEachTensorIndex(value, [&](int16_t t) { output = output == kNoTensor ? t : output; });
+    });
+    return output;
+  });
 }
 
 Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
-  switch (op.kind) {
-    case OpKind::kConv: return RunConv(p, op.index, arena, context);
-    case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
-    case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
-    case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
-    case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
-    case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
-    case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
-    case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
-    case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
-  }
-  return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
+  const RunArgs args{p, op.index, arena, valid, context};
+  return VisitOp(p, op, Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown"),
+                 [&](const auto& params) {
+                   static_assert(requires { { Run(params, args) } -> std::same_as<Status>; },
+                                 "every op kind of runtime/op_schema.hpp needs Status Run(const Params&, const RunArgs&)");
+                   return Run(params, args);
+                 });
 }
 
 namespace {

@@ -7,10 +7,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "kernels/quant.hpp"
 #include "kernels/tensor.hpp"
 #include "runtime/geometry/hand_model.hpp"
+#include "runtime/op_schema.hpp"
 
 namespace sqhoi {
 
@@ -49,108 +51,9 @@ enum class Region : uint8_t {
   kBlob,   // offset from Plan::blob (read-only: weights, biases, constants)
 };
 
-// One tensor. Activations are row-major: images [H, W, C], token sets [L, d],
-// vectors [n]. Weights: conv [Cout, KH, KW, Cin], linear [out, in].
-struct TensorDesc {
-  int32_t name = 0;  // offset into Plan::names (NUL-terminated), e.g. "app_encoder.out"
-  Region region = Region::kArena;
-  DType dtype = DType::kInt8;
-  int64_t offset = 0;  // bytes from the region base; multiple of the dtype size
-  int64_t bytes = 0;   // shape.elements() * DTypeBytes(dtype)
-  Shape shape;
-  QuantParams q;       // per-tensor activation quantization (weights: see the op)
-};
-
 inline constexpr int16_t kNoTensor = -1;
 
-// Fused activation as the int8 clamp range of the output (ReLU: [zp, 127]).
-struct ActRange {
-  int32_t min = -128;
-  int32_t max = 127;
-};
-
-// ---- per-kind op parameters (indices are into Plan::tensors) ----
-
-// 2-D convolution, NHWC without batch, symmetric padding (PyTorch):
-// out = (in + 2 pad - kernel) / stride + 1. Weights int8 symmetric per output
-// channel (zero point 0); bias int32 [Cout] at s_in*s_w[c]; per-channel
-// Requantizer[Cout] in the blob at `requant_offset`. bias may be kNoTensor
-// (zero). Runs kernels/ref/conv2d.hpp.
-// With `residual` (a fused residual block, plan v4): the conv result is
-// requantized to `conv_zero_point` (the unfused conv output's scale), clamped
-// to [-128, 127], then out = TFLite int8 ADD(conv result, residual) as AddOp
-// (conv_scale / residual_scale / sum_scale, `residual_left_shift`) clamped to
-// `act`; `output` holds the sum's quant params. `output` may be the residual's
-// bytes (in place: element i is read before it is written), never the input's.
-struct ConvOp {
-  int16_t input = kNoTensor, output = kNoTensor, weights = kNoTensor, bias = kNoTensor;
-  int64_t requant_offset = 0;
-  int32_t stride_h = 1, stride_w = 1;
-  int32_t pad_top = 0, pad_left = 0;  // bottom/right equal top/left
-  ActRange act;
-  // Blob offset of int8[Cin] per-input-channel pad values (conv1: the folded
-  // normalization's zero); -1: pad with the input zero point.
-  int64_t pad_values_offset = -1;
-  int16_t residual = kNoTensor;  // int8, output's shape; kNoTensor: plain conv
-  int32_t conv_zero_point = 0;   // of the conv result before the residual add
-  int32_t residual_left_shift = 20;
-  Requantizer conv_scale, residual_scale, sum_scale;
-};
-
-// Max pooling over [H, W, C]; padded positions never win.
-struct MaxPoolOp {
-  int16_t input = kNoTensor, output = kNoTensor;
-  int32_t kernel_h = 3, kernel_w = 3, stride_h = 2, stride_w = 2, pad_top = 1, pad_left = 1;
-};
-
-// Elementwise add of two same-shape tensors (either may be a blob constant
-// such as a positional encoding), TFLite Add numerics: each input
-// (q - zp) << left_shift, rescaled by its Requantizer, summed, rescaled by
-// `output`, plus output zero point, clamped to `act`. Dtypes (input1, input2
-// -> output): int8 + int8 -> int8 (left_shift 20), or for an int16 residual
-// stream int16 + int16, int16 + int8 or int8 + int8 -> int16 (left_shift 15,
-// int16 zero points 0).
-struct AddOp {
-  int16_t input1 = kNoTensor, input2 = kNoTensor, output = kNoTensor;
-  int32_t left_shift = 20;
-  Requantizer input1_scale, input2_scale, output_scale;
-  ActRange act;
-};
-
-// Mean over rows: input [rows, cols] (an image [H, W, C] is rows = H*W) ->
-// output [cols]. kernels/ref/pool.hpp GlobalAveragePool: acc = sum(q - zp_in),
-// acc = Requant(acc) with `scale` = s_in / s_out, rounded division by rows.
-struct MeanRowsOp {
-  int16_t input = kNoTensor, output = kNoTensor;
-  Requantizer scale;  // s_in / s_out (the kernel divides by rows itself)
-};
-
-// Linear layer over each row: input [rows, in] -> output [rows, out], int8
-// or int16 (a head that needs the range, e.g. hand parameters).
-// Weights int8 [out, in] per output channel symmetric; bias int32 [out];
-// per-channel Requantizer[out] at `requant_offset`. bias may be kNoTensor.
-struct LinearOp {
-  int16_t input = kNoTensor, output = kNoTensor, weights = kNoTensor, bias = kNoTensor;
-  int64_t requant_offset = 0;
-  ActRange act;
-};
-
-// LayerNorm over the last axis of [rows, cols], kernels/ref/layernorm.hpp
-// (integer statistics, integer inverse sqrt); input int8 or int16 (a residual
-// stream), output int8. Parameters from
-// kernels/ref/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
-// channel_scale and int32[cols] channel_bias in the blob (gamma, beta and
-// the output quantization folded in), eps_term = round(cols^2 eps / s_in^2).
-// `gamma` / `beta` optionally name those blob entries as tensors (int32
-// [cols, 2] and int32 [cols]) for reports; the kernel reads the offsets.
-struct LayerNormOp {
-  int16_t input = kNoTensor, output = kNoTensor, gamma = kNoTensor, beta = kNoTensor;
-  int64_t channel_scale_offset = 0;
-  int64_t channel_bias_offset = 0;
-  int64_t eps_term = 0;
-};
-
-// Which keys a query may see; `valid` is the number of present frames.
+// Which keys a query may see (MaskSpec::kind); `valid` is the number of present frames.
 enum class MaskKind : uint8_t {
   kNone,            // every key visible
   kKeyPadding,      // key j visible iff j < offset or j - offset < valid
@@ -158,36 +61,18 @@ enum class MaskKind : uint8_t {
   kSegmentPadding,  // key j visible iff j < offset or (j - offset) * window < valid
 };
 
-struct MaskSpec {
-  MaskKind kind = MaskKind::kNone;
-  int32_t offset = 0;  // leading keys that are never masked (e.g. a class token)
-  int32_t window = 1;  // frames per segment (t) for kBlock / kSegmentPadding
-};
+inline constexpr int kConcatMaxInputs = 4;
+using ConcatInputs = int16_t[kConcatMaxInputs];
+using ConcatScales = Requantizer[kConcatMaxInputs];
 
-// Multi-head scaled dot-product attention on projected inputs, before
-// out_proj: q [Lq, d], k and v [Lk, d] -> output [Lq, d]; heads split d into
-// contiguous d/heads chunks (1/sqrt(d_head) folded into q's scale). Per head,
-// with the kernels of kernels/ref:
-//   scores = MatMulABt(q_h, k_h): `scores` dtype int8 or int16 [Lq, Lk],
-//            `score_scale` = s_q s_k / s_score, zero point `score_zero_point`;
-//   probs  = Softmax(scores) over visible keys (`softmax` from
-//            MakeSoftmaxParams(s_score, 1)), `probs` dtype uint8 at 1/256 or
-//            int16 at 1/32768, zero point 0;
-//   out_h  = MatMulAB(probs, v_h) with `output_scale` = s_p s_v / s_out.
-// A query with no visible key has all-zero probabilities, so it outputs the
-// output zero point (real 0). `scratch` (uint8 arena tensor) holds one head's
-// scores and probs: AttentionScratchBytes(Lq, Lk, scores, probs) bytes.
-struct AttentionOp {
-  int16_t q = kNoTensor, k = kNoTensor, v = kNoTensor, output = kNoTensor, scratch = kNoTensor;
-  int32_t heads = 1;
-  MaskSpec mask;
-  Requantizer score_scale;
-  int32_t score_zero_point = 0;
-  DType scores = DType::kInt8;      // kInt8 or kInt16
-  Requantizer softmax_logit_scale;  // ref::SoftmaxParams::logit_scale
-  DType probs = DType::kUInt8;      // kUInt8 or kInt16
-  Requantizer output_scale;
-};
+// The row types and every op's parameters, defined by runtime/op_schema.hpp
+// (the comments on each type and field are there).
+SQHOI_SCHEMA_DEFINE_STRUCT(TensorDesc)
+SQHOI_SCHEMA_DEFINE_STRUCT(ActRange)
+SQHOI_SCHEMA_DEFINE_STRUCT(MaskSpec)
+#define SQHOI_PLAN_DEFINE_OP_STRUCT(Kind, Struct, table, name) SQHOI_SCHEMA_DEFINE_STRUCT(Struct)
+SQHOI_OP_KINDS(SQHOI_PLAN_DEFINE_OP_STRUCT)
+#undef SQHOI_PLAN_DEFINE_OP_STRUCT
 
 constexpr int64_t AttentionScratchBytes(int32_t queries, int32_t keys, DType scores, DType probs) {
   const int64_t count = int64_t{queries} * keys;
@@ -195,38 +80,23 @@ constexpr int64_t AttentionScratchBytes(int32_t queries, int32_t keys, DType sco
   return aligned + count * DTypeBytes(probs);
 }
 
-// Flat concatenation of up to 4 inputs into `output` (concatenating rows of
-// [L_i, d] or elements of vectors). Output int8 with int8 inputs, or int16
-// (the start of a residual stream) with int8 or int16 inputs. Each input is
-// mapped to the output scale by its Requantizer (s_in / s_out, kernels/ref
-// Requantize) unless its dtype and quant params equal the output's (then it
-// is copied).
-struct ConcatOp {
-  static constexpr int kMaxInputs = 4;
-  int16_t inputs[kMaxInputs] = {kNoTensor, kNoTensor, kNoTensor, kNoTensor};
-  int16_t output = kNoTensor;
-  Requantizer input_scales[kMaxInputs];
-};
+#define SQHOI_PLAN_ENUMERATOR(Kind, Struct, table, name) Kind,
+enum class OpKind : uint8_t { SQHOI_OP_KINDS(SQHOI_PLAN_ENUMERATOR) };
+#undef SQHOI_PLAN_ENUMERATOR
 
-// int8 -> int8 elementwise table, 256 entries indexed by q + 128 (an int16
-// symmetric input indexes by its value rounded to 1/256 of its resolution,
-// ref::LutIndexOfInt16; the table is built at 256x the input scale). With
-// channels > 1 the input is [.., channels] and channel c uses table c
-// (e.g. decoding theta_raw into theta per parameter).
-struct LutOp {
-  int16_t input = kNoTensor, output = kNoTensor;
-  int32_t channels = 1;
-  int64_t table_offset = 0;  // blob offset of int8[channels][256]
-};
+SQHOI_SCHEMA_DEFINE_STRUCT(Op)
 
-enum class OpKind : uint8_t { kConv, kMaxPool, kAdd, kMeanRows, kLinear, kLayerNorm, kAttention, kConcat, kLut };
-
-// One step of a plan: the kernel kind and the index into that kind's table.
-struct Op {
-  OpKind kind = OpKind::kConv;
-  int32_t index = 0;
-  int32_t name = 0;  // offset into Plan::names, e.g. "backbone.layer1.0.conv1"
-};
+// Plain aggregates: emitted as constexpr designated initializers, copied as bytes.
+#define SQHOI_PLAN_CHECK_ROW(Struct) \
+  static_assert(std::is_aggregate_v<Struct> && std::is_trivially_copyable_v<Struct>, #Struct " is a plain aggregate");
+#define SQHOI_PLAN_CHECK_OP_ROW(Kind, Struct, table, name) SQHOI_PLAN_CHECK_ROW(Struct)
+SQHOI_PLAN_CHECK_ROW(TensorDesc)
+SQHOI_PLAN_CHECK_ROW(ActRange)
+SQHOI_PLAN_CHECK_ROW(MaskSpec)
+SQHOI_PLAN_CHECK_ROW(Op)
+SQHOI_OP_KINDS(SQHOI_PLAN_CHECK_OP_ROW)
+#undef SQHOI_PLAN_CHECK_OP_ROW
+#undef SQHOI_PLAN_CHECK_ROW
 
 // Numbers of config.json the runtime needs.
 struct ModelConfig {
@@ -256,15 +126,9 @@ struct Plan {
   int64_t ring_slot_bytes = 0;    // slot stride >= d (one int8 feature [d], may be padded for alignment)
 
   Table<TensorDesc> tensors;
-  Table<ConvOp> convs;
-  Table<MaxPoolOp> max_pools;
-  Table<AddOp> adds;
-  Table<MeanRowsOp> means;
-  Table<LinearOp> linears;
-  Table<LayerNormOp> layer_norms;
-  Table<AttentionOp> attentions;
-  Table<ConcatOp> concats;
-  Table<LutOp> luts;
+#define SQHOI_PLAN_TABLE(Kind, Struct, table, name) Table<Struct> table;
+  SQHOI_OP_KINDS(SQHOI_PLAN_TABLE)  // one table per op kind: convs, max_pools, ...
+#undef SQHOI_PLAN_TABLE
 
   // Frame plan: image -> feature. The runtime writes the frame into
   // frame_input as int8 q = pixel - 128 (scale 1/255, zero point -128;
@@ -291,6 +155,121 @@ struct Plan {
 
 constexpr const char* PlanName(const Plan& p, int32_t offset) {
   return (offset >= 0 && offset < p.names_bytes) ? p.names + offset : "";
+}
+
+
+// ---- Walking the schema (runtime/op_schema.hpp) ----
+
+// A field's compile-time role and its name.
+template <FieldRole R>
+struct Field {
+  static constexpr FieldRole role = R;
+  const char* name;
+};
+constexpr bool IsTensorRole(FieldRole r) {
+  return r == FieldRole::kRead || r == FieldRole::kWrite || r == FieldRole::kScratch;
+}
+template <typename T>
+inline constexpr bool kIsTensorIndexType = false;
+template <>
+inline constexpr bool kIsTensorIndexType<int16_t> = true;
+template <size_t N>
+inline constexpr bool kIsTensorIndexType<int16_t[N]> = true;
+
+// Calls f(index) for each tensor index a tensor-role field holds (one, or
+// each element of a fixed array), kNoTensor included.
+constexpr void ForEachTensorIndex(int16_t index, auto&& f) { f(index); }
+template <size_t N>
+constexpr void ForEachTensorIndex(const int16_t (&indices)[N], auto&& f) {
+  for (int16_t index : indices) f(index);
+}
+
+// ForEachField(row, f): f(Field<role>{"name"}, row.name) for every field of
+// the row, in declaration order (row const or not).
+#define SQHOI_PLAN_VISIT_FIELD(role, type, name, ...)                                              \
+  static_assert(!IsTensorRole(FieldRole::role) || kIsTensorIndexType<type>,                        \
+                "a tensor-role field holds int16_t tensor indices");                               \
+  f(Field<FieldRole::role>{#name}, row.name);
+#define SQHOI_PLAN_DEFINE_FIELD_VISITOR(Struct)                                                    \
+  template <typename F>                                                                            \
+  constexpr void ForEachField(const Struct& row, F&& f) { SQHOI_FIELDS_##Struct(SQHOI_PLAN_VISIT_FIELD) } \
+  template <typename F>                                                                            \
+  constexpr void ForEachField(Struct& row, F&& f) { SQHOI_FIELDS_##Struct(SQHOI_PLAN_VISIT_FIELD) }
+#define SQHOI_PLAN_DEFINE_OP_FIELD_VISITOR(Kind, Struct, table, name) SQHOI_PLAN_DEFINE_FIELD_VISITOR(Struct)
+SQHOI_PLAN_DEFINE_FIELD_VISITOR(TensorDesc)
+SQHOI_PLAN_DEFINE_FIELD_VISITOR(ActRange)
+SQHOI_PLAN_DEFINE_FIELD_VISITOR(MaskSpec)
+SQHOI_PLAN_DEFINE_FIELD_VISITOR(Op)
+SQHOI_OP_KINDS(SQHOI_PLAN_DEFINE_OP_FIELD_VISITOR)
+#undef SQHOI_PLAN_DEFINE_OP_FIELD_VISITOR
+#undef SQHOI_PLAN_DEFINE_FIELD_VISITOR
+#undef SQHOI_PLAN_VISIT_FIELD
+
+// Whether T has a field schema (ForEachField), e.g. for a generic printer.
+template <typename T>
+concept SchemaRow = requires(const T& row) { ForEachField(row, [](auto, const auto&) {}); };
+
+// A type as a value, to pass op kinds to generic lambdas: f(KindTag<ConvOp>{}).
+template <typename T>
+struct KindTag {
+  using Type = T;
+};
+
+// OpTraits<ConvOp>: the op kind's enumerator, printable name and Plan table.
+template <typename T>
+struct OpTraits;
+#define SQHOI_PLAN_DEFINE_OP_TRAITS(Kind_, Struct, table_, name_) \
+  template <>                                                     \
+  struct OpTraits<Struct> {                                       \
+    static constexpr OpKind kind = OpKind::Kind_;                 \
+    static constexpr const char* name = name_;                    \
+    static constexpr const char* enumerator = #Kind_;             \
+    static constexpr const char* type = #Struct;                  \
+    static constexpr const char* table_name = #table_;            \
+    static constexpr Table<Struct> Plan::* table = &Plan::table_; \
+  };
+SQHOI_OP_KINDS(SQHOI_PLAN_DEFINE_OP_TRAITS)
+#undef SQHOI_PLAN_DEFINE_OP_TRAITS
+
+#define SQHOI_PLAN_COUNT_KIND(Kind, Struct, table, name) +1
+inline constexpr int kOpKindCount = 0 SQHOI_OP_KINDS(SQHOI_PLAN_COUNT_KIND);
+#undef SQHOI_PLAN_COUNT_KIND
+
+// f(KindTag<T>{}) for every op kind, in OpKind order.
+template <typename F>
+constexpr void ForEachOpKind(F&& f) {
+#define SQHOI_PLAN_CALL_KIND(Kind, Struct, table, name) f(KindTag<Struct>{});
+  SQHOI_OP_KINDS(SQHOI_PLAN_CALL_KIND)
+#undef SQHOI_PLAN_CALL_KIND
+}
+
+// f(KindTag<T>{}) for the params type T of `kind`; `unknown` for a value
+// outside the enum (a corrupt plan). The one switch over op kinds.
+template <typename R, typename F>
+constexpr R VisitOpKind(OpKind kind, R unknown, F&& f) {
+  switch (kind) {
+#define SQHOI_PLAN_KIND_CASE(Kind, Struct, table, name) \
+  case OpKind::Kind: return f(KindTag<Struct>{});
+    SQHOI_OP_KINDS(SQHOI_PLAN_KIND_CASE)
+#undef SQHOI_PLAN_KIND_CASE
+  }
+  return unknown;
+}
+
+template <typename T>
+constexpr const Table<T>& PlanTable(const Plan& p) {
+  return p.*OpTraits<T>::table;
+}
+
+// f(params) with the row op.index of op.kind's table (the plan must be valid).
+template <typename R, typename F>
+constexpr R VisitOp(const Plan& p, const Op& op, R unknown, F&& f) {
+  return VisitOpKind(op.kind, unknown, [&]<typename T>(KindTag<T>) -> R { return f(PlanTable<T>(p)[op.index]); });
+}
+
+// "conv", "max_pool", ... (profiles, parity and reports print this).
+constexpr const char* OpKindName(OpKind kind) {
+  return VisitOpKind(kind, "unknown", []<typename T>(KindTag<T>) { return OpTraits<T>::name; });
 }
 
 }  // namespace sqhoi

@@ -1,5 +1,7 @@
 #include "runtime/plan_check.hpp"
 
+#include <concepts>
+
 namespace sqhoi {
 namespace {
 
@@ -82,7 +84,7 @@ Status CheckConvResidual(const Plan& p, const ConvOp& c) {
   return Status::Ok();
 }
 
-Status CheckConv(const Plan& p, const ConvOp& c) {
+Status CheckOp(const Plan& p, const ConvOp& c) {
   // int8 or int16 (16x8) input and output; int16 tensors are symmetric.
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.input, false, "conv: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.output, true, "conv: output index"));
@@ -109,7 +111,7 @@ Status CheckConv(const Plan& p, const ConvOp& c) {
   return CheckConvResidual(p, c);
 }
 
-Status CheckMaxPool(const Plan& p, const MaxPoolOp& m) {
+Status CheckOp(const Plan& p, const MaxPoolOp& m) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.input, false, "max_pool: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, m.output, true, T(p, m.input).dtype, "max_pool: output index (the input's dtype)"));
   const Shape& in = T(p, m.input).shape;
@@ -123,7 +125,7 @@ Status CheckMaxPool(const Plan& p, const MaxPoolOp& m) {
   return Status::Ok();
 }
 
-Status CheckAdd(const Plan& p, const AddOp& a) {
+Status CheckOp(const Plan& p, const AddOp& a) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.input1, false, "add: input1 index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.input2, false, "add: input2 index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, a.output, true, "add: output index"));
@@ -139,7 +141,7 @@ Status CheckAdd(const Plan& p, const AddOp& a) {
   return Status::Ok();
 }
 
-Status CheckMean(const Plan& p, const MeanRowsOp& m) {
+Status CheckOp(const Plan& p, const MeanRowsOp& m) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.input, false, "mean: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, m.output, true, "mean: output index"));
   if (T(p, m.input).dtype == DType::kInt8 && T(p, m.output).dtype == DType::kInt16)
@@ -149,7 +151,7 @@ Status CheckMean(const Plan& p, const MeanRowsOp& m) {
   return Status::Ok();
 }
 
-Status CheckLinear(const Plan& p, const LinearOp& l) {
+Status CheckOp(const Plan& p, const LinearOp& l) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "linear: input index"));
   if (T(p, l.input).dtype == DType::kInt16 && T(p, l.input).q.zero_point != 0)
     return Invalid("linear: an int16 input needs zero point 0", 0, T(p, l.input).q.zero_point);
@@ -164,7 +166,7 @@ Status CheckLinear(const Plan& p, const LinearOp& l) {
   return CheckBlobRange(p, l.requant_offset, int64_t{w[0]} * 8, "linear: requantizers outside blob");
 }
 
-Status CheckLayerNorm(const Plan& p, const LayerNormOp& l) {
+Status CheckOp(const Plan& p, const LayerNormOp& l) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "layer_norm: input index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.output, true, DType::kInt8, "layer_norm: output index"));
   const int64_t cols = Cols(T(p, l.input));
@@ -179,7 +181,7 @@ Status CheckLayerNorm(const Plan& p, const LayerNormOp& l) {
   return Status::Ok();
 }
 
-Status CheckAttention(const Plan& p, const AttentionOp& a) {
+Status CheckOp(const Plan& p, const AttentionOp& a) {
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.q, false, DType::kInt8, "attention: q index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.k, false, DType::kInt8, "attention: k index"));
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, a.v, false, DType::kInt8, "attention: v index"));
@@ -203,21 +205,25 @@ Status CheckAttention(const Plan& p, const AttentionOp& a) {
   return Status::Ok();
 }
 
-Status CheckConcat(const Plan& p, const ConcatOp& c) {
+Status CheckOp(const Plan& p, const ConcatOp& c) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, c.output, true, "concat: output index"));
   const bool wide = T(p, c.output).dtype == DType::kInt16;
   int64_t total = 0;
-  for (int i = 0; i < ConcatOp::kMaxInputs && c.inputs[i] != kNoTensor; ++i) {
+  int used = 0;
+  while (used < kConcatMaxInputs && c.inputs[used] != kNoTensor) ++used;
+  for (int i = 0; i < used; ++i) {
     SQHOI_RETURN_IF_ERROR(wide ? CheckIndex8or16(p, c.inputs[i], false, "concat: input index")
                                : CheckIndex(p, c.inputs[i], false, DType::kInt8, "concat: input index"));
     total += T(p, c.inputs[i]).shape.elements();
   }
+  for (int i = used; i < kConcatMaxInputs; ++i)
+    if (c.inputs[i] != kNoTensor) return Invalid("concat: an input after an unused (kNoTensor) one", kNoTensor, c.inputs[i]);
   if (total != T(p, c.output).shape.elements())
     return Invalid("concat: input elements != output elements", T(p, c.output).shape.elements(), total);
   return Status::Ok();
 }
 
-Status CheckLut(const Plan& p, const LutOp& l) {
+Status CheckOp(const Plan& p, const LutOp& l) {
   SQHOI_RETURN_IF_ERROR(CheckIndex8or16(p, l.input, false, "lut: input index"));
   if (T(p, l.input).dtype == DType::kInt16 && T(p, l.input).q.zero_point != 0)
     return Invalid("lut: an int16 input must be symmetric", 0, T(p, l.input).q.zero_point);
@@ -229,26 +235,50 @@ Status CheckLut(const Plan& p, const LutOp& l) {
   return Status::Ok();
 }
 
-template <typename Params, typename Check>
-Status CheckTable(const Plan& p, const Table<Params>& table, Check check) {
+// The checks every row gets from its schema, before the per-kind CheckOp:
+// each tensor-role field is kNoTensor or a tensor, and a written one
+// (kWrite, kScratch) an arena tensor; each blob offset -1 or inside the
+// blob; each name offset inside the names. CheckOp then demands the
+// tensors its kind needs and checks their dtypes and shapes.
+template <typename Row>
+Status CheckFields(const Plan& p, const Row& row) {
+  Status status = Status::Ok();
+  const auto fail = [&](const Status& s) {
+    if (status.ok()) status = s;
+  };
+  ForEachField(row, [&](auto field, const auto& value) {
+    constexpr FieldRole role = decltype(field)::role;
+    if constexpr (IsTensorRole(role)) {
+      ForEachTensorIndex(value, [&](int16_t t) {
+        if (t == kNoTensor) return;
+        if (t < 0 || t >= p.tensors.size) return fail(Invalid("plan: op tensor index outside the tensor table", p.tensors.size, t));
+        if (role != FieldRole::kRead && p.tensors[t].region != Region::kArena)
+          fail(Invalid("plan: op output is not an arena tensor", 0, t));
+      });
+    } else if constexpr (role == FieldRole::kBlobOffset) {
+      if (value < -1 || value > p.blob_bytes) fail(Invalid("plan: op blob offset outside the blob", p.blob_bytes, value));
+    } else if constexpr (role == FieldRole::kName) {
+      if (value < 0 || (value > 0 && value >= p.names_bytes)) fail(Invalid("plan: name offset outside names", p.names_bytes, value));
+    }
+  });
+  return status;
+}
+
+// Every row of T's table: its schema's field checks, then its kind's CheckOp.
+template <typename T>
+Status CheckTable(const Plan& p, const Table<T>& table) {
+  static_assert(requires(const T& row) { { CheckOp(p, row) } -> std::same_as<Status>; },
+                "every op kind of runtime/op_schema.hpp needs Status CheckOp(const Plan&, const Params&)");
   if (table.size < 0 || (table.size > 0 && table.data == nullptr)) return Invalid("plan: op table missing");
-  for (int32_t i = 0; i < table.size; ++i) SQHOI_RETURN_IF_ERROR(check(p, table[i]));
+  for (int32_t i = 0; i < table.size; ++i) {
+    SQHOI_RETURN_IF_ERROR(CheckFields(p, table[i]));
+    SQHOI_RETURN_IF_ERROR(CheckOp(p, table[i]));
+  }
   return Status::Ok();
 }
 
 int32_t TableSize(const Plan& p, OpKind kind) {
-  switch (kind) {
-    case OpKind::kConv: return p.convs.size;
-    case OpKind::kMaxPool: return p.max_pools.size;
-    case OpKind::kAdd: return p.adds.size;
-    case OpKind::kMeanRows: return p.means.size;
-    case OpKind::kLinear: return p.linears.size;
-    case OpKind::kLayerNorm: return p.layer_norms.size;
-    case OpKind::kAttention: return p.attentions.size;
-    case OpKind::kConcat: return p.concats.size;
-    case OpKind::kLut: return p.luts.size;
-  }
-  return -1;
+  return VisitOpKind(kind, -1, [&]<typename T>(KindTag<T>) { return PlanTable<T>(p).size; });
 }
 
 Status CheckOps(const Plan& p, const Table<Op>& ops) {
@@ -257,6 +287,7 @@ Status CheckOps(const Plan& p, const Table<Op>& ops) {
     const int32_t n = TableSize(p, ops[i].kind);
     if (n < 0) return Invalid("plan: op kind unknown", 0, i);
     if (ops[i].index < 0 || ops[i].index >= n) return Invalid("plan: op index outside its kind's table", n, ops[i].index);
+    SQHOI_RETURN_IF_ERROR(CheckFields(p, ops[i]));
   }
   return Status::Ok();
 }
@@ -328,15 +359,11 @@ Status ValidatePlan(const Plan& p) {
     const Status s = CheckTensor(p, p.tensors[i]);
     if (!s.ok()) return Status::Error(s.code, s.message, s.expected, i);  // found = tensor index
   }
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.convs, CheckConv));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.max_pools, CheckMaxPool));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.adds, CheckAdd));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.means, CheckMean));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.linears, CheckLinear));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.layer_norms, CheckLayerNorm));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.attentions, CheckAttention));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.concats, CheckConcat));
-  SQHOI_RETURN_IF_ERROR(CheckTable(p, p.luts, CheckLut));
+  Status tables = Status::Ok();
+  ForEachOpKind([&]<typename T>(KindTag<T>) {
+    if (tables.ok()) tables = CheckTable(p, PlanTable<T>(p));
+  });
+  SQHOI_RETURN_IF_ERROR(tables);
   SQHOI_RETURN_IF_ERROR(CheckOps(p, p.frame_ops));
   SQHOI_RETURN_IF_ERROR(CheckOps(p, p.clip_ops));
   SQHOI_RETURN_IF_ERROR(CheckIo(p));

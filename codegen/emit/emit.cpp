@@ -6,137 +6,26 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "codegen/emit/row_text.hpp"
 #include "codegen/io/output_files.hpp"
 
 namespace sqhoi::codegen {
 namespace {
 
-// Exact float literal (hex float): the emitted scale is bit-identical.
-std::string F(float v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%af", static_cast<double>(v));
-  return buf;
-}
+std::string F(float v) { return HexFloat(v); }
 std::string I(int64_t v) { return std::to_string(v); }
-
-std::string Req(const Requantizer& r) {
-  return "{.multiplier = " + I(r.multiplier) + ", .shift = " + I(r.shift) + "}";
-}
-std::string Act(const sqhoi::ActRange& a) { return "{.min = " + I(a.min) + ", .max = " + I(a.max) + "}"; }
-std::string Quant(const QuantParams& q) { return "{.scale = " + F(q.scale) + ", .zero_point = " + I(q.zero_point) + "}"; }
-std::string ShapeText(const Shape& s) {
-  return "{.rank = " + I(s.rank) + ", .dims = {" + I(s.dims[0]) + ", " + I(s.dims[1]) + ", " + I(s.dims[2]) +
-         ", " + I(s.dims[3]) + "}}";
-}
-
-const char* RegionName(sqhoi::Region r) { return r == sqhoi::Region::kArena ? "kArena" : "kBlob"; }
-const char* DTypeName(sqhoi::DType t) {
-  switch (t) {
-    case sqhoi::DType::kInt8: return "kInt8";
-    case sqhoi::DType::kUInt8: return "kUInt8";
-    case sqhoi::DType::kInt16: return "kInt16";
-    case sqhoi::DType::kInt32: return "kInt32";
-    case sqhoi::DType::kFloat32: return "kFloat32";
-  }
-  return "?";
-}
-const char* OpKindName(sqhoi::OpKind k) {
-  switch (k) {
-    case sqhoi::OpKind::kConv: return "kConv";
-    case sqhoi::OpKind::kMaxPool: return "kMaxPool";
-    case sqhoi::OpKind::kAdd: return "kAdd";
-    case sqhoi::OpKind::kMeanRows: return "kMeanRows";
-    case sqhoi::OpKind::kLinear: return "kLinear";
-    case sqhoi::OpKind::kLayerNorm: return "kLayerNorm";
-    case sqhoi::OpKind::kAttention: return "kAttention";
-    case sqhoi::OpKind::kConcat: return "kConcat";
-    case sqhoi::OpKind::kLut: return "kLut";
-  }
-  return "?";
-}
-const char* MaskName(sqhoi::MaskKind k) {
-  switch (k) {
-    case sqhoi::MaskKind::kNone: return "kNone";
-    case sqhoi::MaskKind::kKeyPadding: return "kKeyPadding";
-    case sqhoi::MaskKind::kBlock: return "kBlock";
-    case sqhoi::MaskKind::kSegmentPadding: return "kSegmentPadding";
-  }
-  return "?";
-}
-
-std::string Row(const sqhoi::TensorDesc& t) {
-  return "{.name = " + I(t.name) + ", .region = sqhoi::Region::" + RegionName(t.region) +
-         ", .dtype = sqhoi::DType::" + DTypeName(t.dtype) + ", .offset = " + I(t.offset) +
-         ", .bytes = " + I(t.bytes) + ", .shape = " + ShapeText(t.shape) + ", .q = " + Quant(t.q) + "}";
-}
-std::string Row(const sqhoi::ConvOp& c) {
-  return "{.input = " + I(c.input) + ", .output = " + I(c.output) + ", .weights = " + I(c.weights) +
-         ", .bias = " + I(c.bias) + ", .requant_offset = " + I(c.requant_offset) + ", .stride_h = " +
-         I(c.stride_h) + ", .stride_w = " + I(c.stride_w) + ", .pad_top = " + I(c.pad_top) +
-         ", .pad_left = " + I(c.pad_left) + ", .act = " + Act(c.act) + ", .pad_values_offset = " +
-         I(c.pad_values_offset) + ", .residual = " + I(c.residual) + ", .conv_zero_point = " + I(c.conv_zero_point) +
-         ", .residual_left_shift = " + I(c.residual_left_shift) + ", .conv_scale = " + Req(c.conv_scale) +
-         ", .residual_scale = " + Req(c.residual_scale) + ", .sum_scale = " + Req(c.sum_scale) + "}";
-}
-std::string Row(const sqhoi::MaxPoolOp& m) {
-  return "{.input = " + I(m.input) + ", .output = " + I(m.output) + ", .kernel_h = " + I(m.kernel_h) +
-         ", .kernel_w = " + I(m.kernel_w) + ", .stride_h = " + I(m.stride_h) + ", .stride_w = " +
-         I(m.stride_w) + ", .pad_top = " + I(m.pad_top) + ", .pad_left = " + I(m.pad_left) + "}";
-}
-std::string Row(const sqhoi::AddOp& a) {
-  return "{.input1 = " + I(a.input1) + ", .input2 = " + I(a.input2) + ", .output = " + I(a.output) +
-         ", .left_shift = " + I(a.left_shift) + ", .input1_scale = " + Req(a.input1_scale) +
-         ", .input2_scale = " + Req(a.input2_scale) + ", .output_scale = " + Req(a.output_scale) +
-         ", .act = " + Act(a.act) + "}";
-}
-std::string Row(const sqhoi::MeanRowsOp& m) {
-  return "{.input = " + I(m.input) + ", .output = " + I(m.output) + ", .scale = " + Req(m.scale) + "}";
-}
-std::string Row(const sqhoi::LinearOp& l) {
-  return "{.input = " + I(l.input) + ", .output = " + I(l.output) + ", .weights = " + I(l.weights) +
-         ", .bias = " + I(l.bias) + ", .requant_offset = " + I(l.requant_offset) + ", .act = " + Act(l.act) + "}";
-}
-std::string Row(const sqhoi::LayerNormOp& l) {
-  return "{.input = " + I(l.input) + ", .output = " + I(l.output) + ", .gamma = " + I(l.gamma) +
-         ", .beta = " + I(l.beta) + ", .channel_scale_offset = " + I(l.channel_scale_offset) + ", .channel_bias_offset = " +
-         I(l.channel_bias_offset) + ", .eps_term = " + I(l.eps_term) + "}";
-}
-std::string Row(const sqhoi::AttentionOp& a) {
-  return "{.q = " + I(a.q) + ", .k = " + I(a.k) + ", .v = " + I(a.v) + ", .output = " + I(a.output) +
-         ", .scratch = " + I(a.scratch) + ", .heads = " + I(a.heads) + ", .mask = {.kind = sqhoi::MaskKind::" +
-         MaskName(a.mask.kind) + ", .offset = " + I(a.mask.offset) + ", .window = " + I(a.mask.window) +
-         "}, .score_scale = " + Req(a.score_scale) + ", .score_zero_point = " + I(a.score_zero_point) +
-         ", .scores = sqhoi::DType::" + DTypeName(a.scores) +
-         ", .softmax_logit_scale = " + Req(a.softmax_logit_scale) + ", .probs = sqhoi::DType::" +
-         DTypeName(a.probs) + ", .output_scale = " + Req(a.output_scale) + "}";
-}
-std::string Row(const sqhoi::ConcatOp& c) {
-  std::string in, sc;
-  for (int i = 0; i < sqhoi::ConcatOp::kMaxInputs; ++i) {
-    if (i) in += ", ", sc += ", ";
-    in += I(c.inputs[i]);
-    sc += Req(c.input_scales[i]);
-  }
-  return "{.inputs = {" + in + "}, .output = " + I(c.output) + ", .input_scales = {" + sc + "}}";
-}
-std::string Row(const sqhoi::LutOp& l) {
-  return "{.input = " + I(l.input) + ", .output = " + I(l.output) + ", .channels = " + I(l.channels) +
-         ", .table_offset = " + I(l.table_offset) + "}";
-}
-std::string Row(const sqhoi::Op& o) {
-  return "{.kind = sqhoi::OpKind::" + std::string(OpKindName(o.kind)) + ", .index = " + I(o.index) +
-         ", .name = " + I(o.name) + "}";
-}
+std::string Quant(const QuantParams& q) { return CppText(q); }
 
 // `constexpr T kName[] = {...};` (or nothing for an empty table) and the
 // Table expression that refers to it.
 template <typename T>
-std::string TableDef(std::ostringstream& out, const char* type, const char* name, const std::vector<T>& rows) {
+std::string TableDef(std::ostringstream& out, const std::string& type, const std::string& name,
+                     const std::vector<T>& rows) {
   if (rows.empty()) return "{nullptr, 0}";
   out << "constexpr sqhoi::" << type << " " << name << "[] = {\n";
-  for (const T& r : rows) out << "    " << Row(r) << ",\n";
+  for (const T& r : rows) out << "    " << CppText(r) << ",\n";
   out << "};\n\n";
-  return std::string("{") + name + ", " + std::to_string(rows.size()) + "}";
+  return "{" + name + ", " + std::to_string(rows.size()) + "}";
 }
 
 template <size_t N>
@@ -207,15 +96,12 @@ std::string RenderHeader(const Package& p) {
 std::string RenderSource(const Package& p) {
   std::ostringstream o, tables;
   const std::string tensors = TableDef(tables, "TensorDesc", "kTensors", p.tensors);
-  const std::string convs = TableDef(tables, "ConvOp", "kConvs", p.convs);
-  const std::string pools = TableDef(tables, "MaxPoolOp", "kMaxPools", p.max_pools);
-  const std::string adds = TableDef(tables, "AddOp", "kAdds", p.adds);
-  const std::string means = TableDef(tables, "MeanRowsOp", "kMeans", p.means);
-  const std::string linears = TableDef(tables, "LinearOp", "kLinears", p.linears);
-  const std::string lns = TableDef(tables, "LayerNormOp", "kLayerNorms", p.layer_norms);
-  const std::string atts = TableDef(tables, "AttentionOp", "kAttentions", p.attentions);
-  const std::string concats = TableDef(tables, "ConcatOp", "kConcats", p.concats);
-  const std::string luts = TableDef(tables, "LutOp", "kLuts", p.luts);
+  std::string op_tables;  // "  p.convs = {kConvOps, 20};" per op kind
+  sqhoi::ForEachOpKind([&]<typename T>(sqhoi::KindTag<T>) {
+    using Traits = sqhoi::OpTraits<T>;
+    op_tables += std::string("  p.") + Traits::table_name + " = " +
+                 TableDef(tables, Traits::type, "k" + std::string(Traits::type) + "s", p.rows<T>()) + ";\n";
+  });
   const std::string frame_ops = TableDef(tables, "Op", "kFrameOps", p.frame_ops);
   const std::string clip_ops = TableDef(tables, "Op", "kClipOps", p.clip_ops);
   const sqhoi::HandModelTable& h = p.hand_model;
@@ -251,15 +137,7 @@ std::string RenderSource(const Package& p) {
     << "  p.ring_offset = " << p.ring_offset << ";\n"
     << "  p.ring_slot_bytes = " << p.ring_slot_bytes << ";\n"
     << "  p.tensors = " << tensors << ";\n"
-    << "  p.convs = " << convs << ";\n"
-    << "  p.max_pools = " << pools << ";\n"
-    << "  p.adds = " << adds << ";\n"
-    << "  p.means = " << means << ";\n"
-    << "  p.linears = " << linears << ";\n"
-    << "  p.layer_norms = " << lns << ";\n"
-    << "  p.attentions = " << atts << ";\n"
-    << "  p.concats = " << concats << ";\n"
-    << "  p.luts = " << luts << ";\n"
+    << op_tables
     << "  p.frame_ops = " << frame_ops << ";\n"
     << "  p.frame_input = " << p.frame_input << ";\n"
     << "  p.frame_output = " << p.frame_output << ";\n"

@@ -202,12 +202,10 @@ class Lowerer {
     return t.data;
   }
 
-  void EmitOp(OpKind kind, size_t index, const std::string& name) {
-    sqhoi::Op op;
-    op.kind = kind;
-    op.index = static_cast<int32_t>(index);
-    op.name = p_.names.Add(name);
-    (in_frame_ ? p_.frame_ops : p_.clip_ops).push_back(op);
+  // Appends the op (its params to its kind's table) to the current plan.
+  template <typename Params>
+  void EmitOp(const Params& params, const std::string& name) {
+    p_.AppendOp(params, p_.names.Add(name), in_frame_);
     ++step_;
   }
 
@@ -396,8 +394,7 @@ class Lowerer {
       // In place over the residual, never over the conv's own input.
       if (Root(c.residual) != Root(c.input)) in_place_.push_back({c.output, c.residual, kNoTensor, step_});
     }
-    p_.convs.push_back(c);
-    EmitOp(OpKind::kConv, p_.convs.size() - 1, module);
+    EmitOp(c, module);
   }
 
   // The Add's numerics exactly as Lower(graph::Add) computes them; ADD is
@@ -452,8 +449,7 @@ class Lowerer {
     m.stride_h = m.stride_w = op.stride;
     m.pad_top = m.pad_left = op.pad;
     m.output = Output(n.output, p_.tensors[m.input].q, false, 0, p_.tensors[m.input].dtype);  // max keeps the scale
-    p_.max_pools.push_back(m);
-    EmitOp(OpKind::kMaxPool, p_.max_pools.size() - 1, n.output);
+    EmitOp(m, n.output);
   }
 
   void Lower(const Node& n, const graph::Mean&) {
@@ -468,8 +464,7 @@ class Lowerer {
     // The kernel divides the sum by rows itself (plan v2).
     m.scale = MakeRequantizer(static_cast<double>(p_.tensors[m.input].q.scale) / out_q.scale, "mean '" + n.output + "'");
     m.output = Output(n.output, out_q, true, rows * cols, backbone ? BackboneType() : sqhoi::DType::kInt8);
-    p_.means.push_back(m);
-    EmitOp(OpKind::kMeanRows, p_.means.size() - 1, n.output);
+    EmitOp(m, n.output);
   }
 
   void Lower(const Node& n, const graph::Linear& op) {
@@ -498,8 +493,7 @@ class Lowerer {
                 : ActFor(op.act, out_q);
     const int64_t rows = p_.tensors[l.input].shape.elements() / w.shape[1];
     l.output = Output(n.output, out_q, true, rows * w.shape[0] * w.shape[1], out_type);
-    p_.linears.push_back(l);
-    EmitOp(OpKind::kLinear, p_.linears.size() - 1, module);
+    EmitOp(l, module);
   }
 
   void Lower(const Node& n, const graph::LayerNorm& op) {
@@ -530,8 +524,7 @@ class Lowerer {
     ln.channel_bias_offset = p_.tensors[ln.beta].offset;
     ln.eps_term = params.eps_term;
     ln.output = Output(n.output, out_q, true, p_.tensors[ln.input].shape.elements());
-    p_.layer_norms.push_back(ln);
-    EmitOp(OpKind::kLayerNorm, p_.layer_norms.size() - 1, module);
+    EmitOp(ln, module);
   }
 
   void Lower(const Node& n, const graph::Attention& op) {
@@ -582,8 +575,7 @@ class Lowerer {
                           MakeShape(static_cast<int32_t>(AttentionScratchBytes(lq, lk, a.scores, a.probs))), {});
     first_[a.scratch] = last_[a.scratch] = step_;
     a.output = Output(n.output, out_q, true, int64_t{2} * lq * lk * d);
-    p_.attentions.push_back(a);
-    EmitOp(OpKind::kAttention, p_.attentions.size() - 1, n.output);
+    EmitOp(a, n.output);
   }
 
   // A weight or constant read as an activation (PE tables, learned tokens and
@@ -626,12 +618,11 @@ class Lowerer {
       throw std::runtime_error("lower: int16 stream add '" + n.output + "' has a fused activation");
     a.output = Output(n.output, out_q, true, 0, out_type);
     in_place_.push_back({a.output, a.input1, a.input2, step_});
-    p_.adds.push_back(a);
-    EmitOp(OpKind::kAdd, p_.adds.size() - 1, n.output);
+    EmitOp(a, n.output);
   }
 
   void Lower(const Node& n, const graph::Concat&) {
-    if (n.inputs.empty() || n.inputs.size() > static_cast<size_t>(sqhoi::ConcatOp::kMaxInputs))
+    if (n.inputs.empty() || n.inputs.size() > static_cast<size_t>(sqhoi::kConcatMaxInputs))
       throw std::runtime_error("lower: concat '" + n.output + "' has " + std::to_string(n.inputs.size()) +
                                " inputs; expected 1..4");
     sqhoi::ConcatOp c;
@@ -643,8 +634,7 @@ class Lowerer {
                                           "concat '" + n.output + "' input " + std::to_string(i));
     }
     c.output = Output(n.output, out_q, true, 0, out_type);
-    p_.concats.push_back(c);
-    EmitOp(OpKind::kConcat, p_.concats.size() - 1, n.output);
+    EmitOp(c, n.output);
   }
 
   void Lower(const Node& n, const graph::SliceRows& op) {
@@ -677,8 +667,7 @@ class Lowerer {
     l.channels = kThetaSize;
     l.table_offset = p_.blob.AppendVector(table);
     l.output = Output(n.output, out_q, true);
-    p_.luts.push_back(l);
-    EmitOp(OpKind::kLut, p_.luts.size() - 1, n.output);
+    EmitOp(l, n.output);
   }
 
   // ---- memory ----

@@ -19,15 +19,7 @@ sqhoi::Plan Package::View() const {
   p.ring_offset = ring_offset;
   p.ring_slot_bytes = ring_slot_bytes;
   p.tensors = TableOf(tensors);
-  p.convs = TableOf(convs);
-  p.max_pools = TableOf(max_pools);
-  p.adds = TableOf(adds);
-  p.means = TableOf(means);
-  p.linears = TableOf(linears);
-  p.layer_norms = TableOf(layer_norms);
-  p.attentions = TableOf(attentions);
-  p.concats = TableOf(concats);
-  p.luts = TableOf(luts);
+  sqhoi::ForEachOpKind([&]<typename T>(sqhoi::KindTag<T>) { p.*sqhoi::OpTraits<T>::table = TableOf(rows<T>()); });
   p.frame_ops = TableOf(frame_ops);
   p.frame_input = frame_input;
   p.frame_output = frame_output;

@@ -31,15 +31,9 @@ struct Package {
 
   std::vector<sqhoi::TensorDesc> tensors;
   std::vector<TensorFacts> facts;
-  std::vector<sqhoi::ConvOp> convs;
-  std::vector<sqhoi::MaxPoolOp> max_pools;
-  std::vector<sqhoi::AddOp> adds;
-  std::vector<sqhoi::MeanRowsOp> means;
-  std::vector<sqhoi::LinearOp> linears;
-  std::vector<sqhoi::LayerNormOp> layer_norms;
-  std::vector<sqhoi::AttentionOp> attentions;
-  std::vector<sqhoi::ConcatOp> concats;
-  std::vector<sqhoi::LutOp> luts;
+#define SQHOI_PACKAGE_TABLE(Kind, Struct, table, name) std::vector<sqhoi::Struct> table;
+  SQHOI_OP_KINDS(SQHOI_PACKAGE_TABLE)  // one vector per op kind, named as the Plan table
+#undef SQHOI_PACKAGE_TABLE
   std::vector<sqhoi::Op> frame_ops, clip_ops;
 
   int16_t frame_input = sqhoi::kNoTensor, frame_output = kNoTensor, clip_input = kNoTensor;
@@ -55,9 +49,36 @@ struct Package {
   MemoryPlan memory;
   int64_t arena_bytes = 0, ring_offset = 0, ring_slot_bytes = 0;
 
+  // The vector of op kind T (rows<sqhoi::ConvOp>() is convs).
+#define SQHOI_PACKAGE_ROWS(Kind, Struct, table, name)                                          \
+  std::vector<sqhoi::Struct>& rows(sqhoi::KindTag<sqhoi::Struct>) { return table; }             \
+  const std::vector<sqhoi::Struct>& rows(sqhoi::KindTag<sqhoi::Struct>) const { return table; }
+  SQHOI_OP_KINDS(SQHOI_PACKAGE_ROWS)
+#undef SQHOI_PACKAGE_ROWS
+  template <typename T>
+  std::vector<T>& rows() {
+    return rows(sqhoi::KindTag<T>{});
+  }
+  template <typename T>
+  const std::vector<T>& rows() const {
+    return rows(sqhoi::KindTag<T>{});
+  }
+  // Appends one op of kind T to the frame or clip plan: its params to T's
+  // table, then Op{kind, index, name}.
+  template <typename T>
+  void AppendOp(const T& params, int32_t name, bool frame_plan) {
+    rows<T>().push_back(params);
+    sqhoi::Op op;
+    op.kind = sqhoi::OpTraits<T>::kind;
+    op.index = static_cast<int32_t>(rows<T>().size() - 1);
+    op.name = name;
+    (frame_plan ? frame_ops : clip_ops).push_back(op);
+  }
+
   // A sqhoi::Plan pointing into this package's vectors (valid while it lives and is
   // not modified).
   sqhoi::Plan View() const;
+
 };
 
 }  // namespace sqhoi::codegen

@@ -9,33 +9,27 @@ struct Access {
   std::vector<int16_t> reads, writes;
 };
 
+// From the schema's roles: every kRead tensor of the op's params and of its
+// Op row is read, every kWrite and kScratch tensor written (kNoTensor: none).
+template <typename Row>
+void AddAccesses(const Row& row, Access& a) {
+  sqhoi::ForEachField(row, [&](auto field, const auto& value) {
+    constexpr sqhoi::FieldRole role = decltype(field)::role;
+    if constexpr (sqhoi::IsTensorRole(role)) {
+      sqhoi::ForEachTensorIndex(value, [&](int16_t t) {
+        if (t != sqhoi::kNoTensor) (role == sqhoi::FieldRole::kRead ? a.reads : a.writes).push_back(t);
+      });
+    }
+  });
+}
+
 Access AccessOf(const sqhoi::Plan& p, const sqhoi::Op& op) {
   Access a;
-  const auto i = op.index;
-  switch (op.kind) {
-    case sqhoi::OpKind::kConv:
-      a.reads = {p.convs[i].input};
-      if (p.convs[i].residual != sqhoi::kNoTensor) a.reads.push_back(p.convs[i].residual);
-      a.writes = {p.convs[i].output};
-      break;
-    case sqhoi::OpKind::kMaxPool: a.reads = {p.max_pools[i].input}; a.writes = {p.max_pools[i].output}; break;
-    case sqhoi::OpKind::kAdd: a.reads = {p.adds[i].input1, p.adds[i].input2}; a.writes = {p.adds[i].output}; break;
-    case sqhoi::OpKind::kMeanRows: a.reads = {p.means[i].input}; a.writes = {p.means[i].output}; break;
-    case sqhoi::OpKind::kLinear: a.reads = {p.linears[i].input}; a.writes = {p.linears[i].output}; break;
-    case sqhoi::OpKind::kLayerNorm: a.reads = {p.layer_norms[i].input}; a.writes = {p.layer_norms[i].output}; break;
-    case sqhoi::OpKind::kAttention: {
-      const sqhoi::AttentionOp& t = p.attentions[i];
-      a.reads = {t.q, t.k, t.v};
-      a.writes = {t.output, t.scratch};
-      break;
-    }
-    case sqhoi::OpKind::kConcat:
-      for (int16_t in : p.concats[i].inputs)
-        if (in != sqhoi::kNoTensor) a.reads.push_back(in);
-      a.writes = {p.concats[i].output};
-      break;
-    case sqhoi::OpKind::kLut: a.reads = {p.luts[i].input}; a.writes = {p.luts[i].output}; break;
-  }
+  AddAccesses(op, a);
+  sqhoi::VisitOp(p, op, 0, [&](const auto& params) {
+    AddAccesses(params, a);
+    return 0;
+  });
   return a;
 }
 

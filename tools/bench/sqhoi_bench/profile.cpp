@@ -29,21 +29,6 @@ int64_t OpMacs(const Plan& plan, const Op& op, int32_t valid) {
   }
 }
 
-const char* OpKindName(OpKind kind) {
-  switch (kind) {
-    case OpKind::kConv: return "conv";
-    case OpKind::kMaxPool: return "max_pool";
-    case OpKind::kAdd: return "add";
-    case OpKind::kMeanRows: return "mean_rows";
-    case OpKind::kLinear: return "linear";
-    case OpKind::kLayerNorm: return "layer_norm";
-    case OpKind::kAttention: return "attention";
-    case OpKind::kConcat: return "concat";
-    case OpKind::kLut: return "lut";
-  }
-  return "unknown";
-}
-
 Stats Summarize(std::vector<double> samples) {
   Stats s;
   if (samples.empty()) return s;

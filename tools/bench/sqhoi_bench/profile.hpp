@@ -13,9 +13,8 @@ namespace sqhoi::bench {
 
 // Multiply-accumulates of one op: conv out_h*out_w*C_out*K_h*K_w*C_in, linear
 // rows*out*in, attention 2*L_q*visible_keys*d (QK^T and PV, `valid` present
-// frames); every other kind 0.
+// frames); every other kind 0. (Op kind names: sqhoi::OpKindName.)
 int64_t OpMacs(const Plan& plan, const Op& op, int32_t valid);
-const char* OpKindName(OpKind kind);
 
 // Nearest-rank percentiles of a sample (ms).
 struct Stats {
