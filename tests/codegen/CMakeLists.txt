@@ -21,3 +21,16 @@ set_tests_properties(PaperGolden.TemporalCasesAndBackboneFramesMatchPyTorch PROP
 find_package(OpenCV REQUIRED COMPONENTS core videoio)
 target_link_libraries(test_calibration PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The op schema round trip: schema_rows_gen prints one row of every schema type
+# as codegen emits it, and test_op_schema compiles that text back.
+add_executable(schema_rows_gen schema_rows_gen.cpp)
+target_link_libraries(schema_rows_gen PRIVATE sqhoi_codegen_lib)
+set(SQHOI_SCHEMA_ROWS ${CMAKE_CURRENT_BINARY_DIR}/schema_rows/schema_rows_emitted.hpp)
+add_custom_command(OUTPUT ${SQHOI_SCHEMA_ROWS}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/schema_rows
+                   COMMAND schema_rows_gen ${SQHOI_SCHEMA_ROWS}
+                   DEPENDS schema_rows_gen
+                   COMMENT "schema_rows_gen: one emitted row per schema type")
+target_sources(test_op_schema PRIVATE ${SQHOI_SCHEMA_ROWS})
+target_include_directories(test_op_schema PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/schema_rows)
