@@ -27,7 +27,7 @@ struct Thresholds {
 };
 
 nlohmann::ordered_json TensorJson(const std::string& name, const char* plan, const TensorStats& s) {
-  return {{"name", name},           {"plan", plan},         {"calls", s.calls},
+  return {{"name", name},           {"op", s.op_kind},      {"plan", plan},         {"calls", s.calls},
           {"values", s.values},     {"sqnr_db", s.sqnr_db()}, {"cosine", s.cosine()},
           {"max_abs_error", s.max_abs_error}, {"clipped_fraction", s.clipped_fraction()}};
 }
@@ -147,11 +147,12 @@ int main(int argc, char** argv) {
     for (const auto& [n, s] : r.frame_tensors) rows.emplace_back(s.sqnr_db(), n, "frame", &s);
     for (const auto& [n, s] : r.clip_tensors) rows.emplace_back(s.sqnr_db(), n, "clip", &s);
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
-    std::printf("%-44s %-5s %9s %9s %12s %10s\n", "tensor", "plan", "SQNR dB", "cosine", "max |err|", "clipped %");
+    std::printf("%-44s %-10s %-5s %9s %9s %12s %10s\n", "tensor", "op", "plan", "SQNR dB", "cosine", "max |err|",
+                "clipped %");
     for (size_t i = 0; i < rows.size() && static_cast<int>(i) < show; ++i) {
       const TensorStats& s = *std::get<3>(rows[i]);
-      std::printf("%-44s %-5s %9.2f %9.5f %12.5g %10.4f\n", std::get<1>(rows[i]).c_str(), std::get<2>(rows[i]),
-                  s.sqnr_db(), s.cosine(), s.max_abs_error, 100.0 * s.clipped_fraction());
+      std::printf("%-44s %-10s %-5s %9.2f %9.5f %12.5g %10.4f\n", std::get<1>(rows[i]).c_str(), s.op_kind,
+                  std::get<2>(rows[i]), s.sqnr_db(), s.cosine(), s.max_abs_error, 100.0 * s.clipped_fraction());
     }
     std::printf("(%zu tensors compared, %zu int8 outputs without a float tap)\n", rows.size(), r.unmatched.size());
     // Saturation: float values beyond what the calibrated int8/int16 range can hold.

@@ -55,6 +55,7 @@ using TensorValues = std::map<std::string, std::vector<float>>;
 struct Taps {
   TensorValues values;
   std::map<std::string, std::pair<float, float>> ranges;
+  std::map<std::string, const char*> op_kinds;  // OpKindName of the writer
 };
 
 void Observe(void* context, const Plan& plan, const Op& op, bool /*clip_plan*/, const uint8_t* arena) {
@@ -72,6 +73,7 @@ void Observe(void* context, const Plan& plan, const Op& op, bool /*clip_plan*/, 
   const float qmin = wide ? -32768.0f : -128.0f, qmax = wide ? 32767.0f : 127.0f;
   const float zp = static_cast<float>(t.q.zero_point), s = t.q.scale;
   taps.ranges[name] = {s * (qmin - zp - 0.5f), s * (qmax - zp + 0.5f)};
+  taps.op_kinds[name] = OpKindName(op.kind);
 }
 
 void Compare(const TensorValues& floats, const Taps& taps, std::map<std::string, TensorStats>* stats,
@@ -84,6 +86,7 @@ void Compare(const TensorValues& floats, const Taps& taps, std::map<std::string,
     }
     const auto [lo, hi] = taps.ranges.at(name);
     (*stats)[name].Add(it->second.data(), q.data(), q.size(), lo, hi);
+    (*stats)[name].op_kind = taps.op_kinds.at(name);
   }
 }
 

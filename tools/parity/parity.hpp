@@ -21,6 +21,7 @@ struct TensorStats {
   double signal = 0, noise = 0, dot = 0, ff = 0, qq = 0, max_abs_error = 0;
   int64_t values = 0, calls = 0;
   int64_t clipped = 0;  // float values outside [lo, hi] (the int8 tensor saturates there)
+  const char* op_kind = "";  // OpKindName of the op writing the tensor ("conv", ...)
   void Add(const float* f, const float* q, size_t n, float lo = -std::numeric_limits<float>::infinity(),
            float hi = std::numeric_limits<float>::infinity());
   double sqnr_db() const;  // 10 log10(sum f^2 / sum (f - q)^2); 200 when exact
