@@ -82,11 +82,11 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
 }
 
 // int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
-Status Run(const ConvOp& c, const RunArgs& a) {
-  const Plan& p = a.plan;
-  uint8_t* arena = a.arena;
-  const int32_t index = a.index;
-  const KernelContext& context = a.context;
+Status Run(const ConvOp& c, const RunArgs& args) {
+  const Plan& p = args.plan;
+  uint8_t* arena = args.arena;
+  const int32_t index = args.index;
+  const KernelContext& context = args.context;
   const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
   if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
                          : RunConvAs<int16_t, int8_t>(p, index, arena, context);

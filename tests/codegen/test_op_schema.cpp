@@ -201,6 +201,48 @@ TEST(OpSchema, ValidatePlanRejectsABadIndexInEveryTensorField) {
   EXPECT_GE(checked, 2 * kOpKindCount);
 }
 
+// Calls f(name, value) for each field of `row` whose role is R (an integer field).
+template <FieldRole R, typename T, typename F>
+void ForEachFieldOfRole(T& row, F&& f) {
+  ForEachField(row, [&](auto field, auto& value) {
+    if constexpr (decltype(field)::role == R) f(field.name, value);
+  });
+}
+
+// Every blob-offset field of every kind beyond the blob, every name field of
+// Op beyond the names: rejected by the schema's field checks.
+TEST(OpSchema, ValidatePlanRejectsABlobOffsetOrNameOutsideInEveryField) {
+  int checked = 0;
+  ForEachOpKind([&]<typename T>(KindTag<T>) {
+    T probe{};
+    int fields = 0;
+    ForEachFieldOfRole<FieldRole::kBlobOffset>(probe, [&](const char*, auto&) { ++fields; });
+    for (int field = 0; field < fields; ++field) {
+      const Status s = ValidateWithRow<T>([&](T& row) {
+        int i = 0;
+        ForEachFieldOfRole<FieldRole::kBlobOffset>(row, [&](const char*, auto& v) {
+          if (i++ == field) v = sizeof(TinyBlob::bytes) + 64;
+        });
+      });
+      EXPECT_STREQ(s.message, "plan: op blob offset outside the blob") << OpTraits<T>::name << " field " << field;
+      ++checked;
+    }
+  });
+  EXPECT_GT(checked, 0);
+  int names = 0;
+  TinyPlan probe;
+  ForEachFieldOfRole<FieldRole::kName>(probe.frame_ops[0], [&](const char*, auto&) { ++names; });
+  for (int field = 0; field < names; ++field) {
+    TinyPlan tiny;
+    int i = 0;
+    ForEachFieldOfRole<FieldRole::kName>(tiny.frame_ops[0], [&](const char*, auto& v) {
+      if (i++ == field) v = tiny.plan.names_bytes + 3;
+    });
+    EXPECT_STREQ(ValidatePlan(tiny.plan).message, "plan: name offset outside names");
+  }
+  EXPECT_GT(names, 0);
+}
+
 // The same for the tensor fields of Op itself (none yet: the loop is empty
 // until one is added to SQHOI_FIELDS_Op).
 TEST(OpSchema, ValidatePlanRejectsABadIndexInEveryTensorFieldOfOp) {
