@@ -9,6 +9,11 @@ if(TARGET sqhoi_model_edge)
            --min-tensor-sqnr-db 14 --min-tensor-cosine 0.98 --min-logit-cosine 0.95
            --min-top1-agreement 0.66 --max-theta-error 0.5 --max-joint-error-mm 20)
   set_tests_properties(parity_edge PROPERTIES LABELS "models;parity" TIMEOUT 600)
+  add_test(NAME tools.reject_bad_flags
+           COMMAND ${CMAKE_COMMAND} -DPARITY=$<TARGET_FILE:sqhoi-parity> -DDEMO=$<TARGET_FILE:sqhoi-demo>
+                   -DSYNTH=$<TARGET_FILE:sqhoi-synth> -DRENDER=$<TARGET_FILE:sqhoi-geometry-render>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/tools_bad_input.cmake)
+  set_tests_properties(tools.reject_bad_flags PROPERTIES LABELS "models;tools" TIMEOUT 600)
 endif()
 if(TARGET sqhoi_model_edge_trained)
   sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)

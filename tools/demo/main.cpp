@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
   app.add_option("--clip", clip_file, "clip file instead: a golden fixture (with --case) or a sqhoi-synth clip");
   app.add_option("--case", clip_case, "which case{k} of a fixture --clip");
   app.add_option("--video", video, "any video file OpenCV reads instead (centre square, resized)");
-  app.add_option("--frames", frames, "frames to stream (default: the whole clip; video: T)")->check(CLI::NonNegativeNumber);
+  app.add_option("--frames", frames, "frames to stream (default: the whole clip; video: T)")->check(CLI::Range(0, 1000000));
   app.add_option("--overlay", overlay_dir,
                  "write frame_NNN.png overlays, strip.png and latency.png (predicted superquadric and hands) into DIR");
   app.add_option("--overlay-scale", overlay_scale, "overlay upscaling factor")->check(CLI::Range(1, 16));

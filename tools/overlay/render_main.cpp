@@ -1,6 +1,7 @@
 // sqhoi-geometry-render OUT.png: draws a superquadric (theta) and two FK hands
 // with their contacts into a PNG; a smoke check of the overlay helpers.
 #include <cstdio>
+#include <cstring>
 #include <opencv2/imgcodecs.hpp>
 
 #include "runtime/geometry/hand_object.hpp"
@@ -10,8 +11,14 @@
 namespace g = sqhoi::geometry;
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s OUT.png\n", argv[0]);
+  const char* usage = "usage: sqhoi-geometry-render OUT.png\n"
+                      "draws a superquadric and two FK hands with their contacts into OUT.png (.png or .jpg)\n";
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf("%s", usage);
+    return 0;
+  }
+  if (argc != 2 || argv[1][0] == '-') {
+    std::fprintf(stderr, "%s", usage);
     return 2;
   }
   const float theta[11] = {0.4f, 1.3f, 0.04f, 0.03f, 0.06f, 0.3f, -0.2f, 0.5f, 0.0f, 0.02f, 0.45f};
@@ -38,7 +45,14 @@ int main(int argc, char** argv) {
   sqhoi::overlay::draw_superquadric_wireframe(image, object, camera, cv::Scalar(255, 200, 0));
   sqhoi::overlay::draw_hand_skeleton(image, keypoints[0], camera, cv::Scalar(0, 255, 0), geo.contact[0]);
   sqhoi::overlay::draw_hand_skeleton(image, keypoints[1], camera, cv::Scalar(0, 200, 255), geo.contact[1]);
-  if (!cv::imwrite(argv[1], image)) {
+  bool written = false;
+  try {  // OpenCV throws for an extension it has no writer for
+    written = cv::imwrite(argv[1], image);
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "sqhoi-geometry-render: cannot write %s: %s\n", argv[1], e.err.c_str());
+    return 1;
+  }
+  if (!written) {
     std::fprintf(stderr, "sqhoi-geometry-render: cannot write %s\n", argv[1]);
     return 1;
   }

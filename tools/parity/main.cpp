@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -42,6 +44,15 @@ void CheckMax(const char* what, double value, double bound, std::vector<std::str
     failures->push_back(std::string(what) + " " + std::to_string(value) + " > " + std::to_string(bound));
 }
 
+// A threshold must be a finite number: "nan" would silently disable its check.
+const CLI::Validator kFinite(
+    [](std::string& text) {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      return end != text.c_str() && *end == '\0' && std::isfinite(v) ? std::string() : "not a finite number: " + text;
+    },
+    "FINITE");
+
 // The config's name of noun n (the package and the config list the same nouns).
 std::string NounName(const sqhoi::codegen::Config& cfg, size_t n) {
   return n < cfg.nouns.size() ? cfg.nouns[n] : "noun " + std::to_string(n);
@@ -68,32 +79,34 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", dataset, "sqhoi-synth dataset directory: compare on a split's clips, with task metrics");
   app.add_option("--split", split, "split of --dataset (S0, S1, S2)");
   app.add_option("--subset", subset, "train or test clips of the split")->check(CLI::IsMember({"train", "test"}));
-  app.add_option("--limit", dataset_limit, "first N clips of the split (0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--limit", dataset_limit, "first N clips of the split (0: all)")->check(CLI::Range(0, 1000000));
   app.add_option("--synth-test", synth_test,
                  "render the first N test clips of the training dataset in memory (the files of "
-                 "models/train_edge.sh, without writing them)")->check(CLI::NonNegativeNumber);
+                 "models/train_edge.sh, without writing them)")->check(CLI::Range(0, 1000000));
   app.add_option("--synth-seed", synth_spec.seed, "dataset seed of --synth-test");
   app.add_option("--synth-train-per-action", synth_spec.train_per_action, "dataset layout of --synth-test");
   app.add_option("--synth-test-per-action", synth_spec.test_per_action, "dataset layout of --synth-test");
-  app.add_option("--synthetic", synthetic, "number of seeded synthetic clips (valid = T, T/3, 1, ...)");
+  app.add_option("--synthetic", synthetic, "number of seeded synthetic clips (valid = T, T/3, 1, ...)")
+      ->check(CLI::Range(0, 100000));
   app.add_option("--seed", seed, "first synthetic seed");
-  app.add_option("--synthetic-valid", synthetic_valid, "present frames of every synthetic clip (default: cycle T, T/3, 1)");
+  app.add_option("--synthetic-valid", synthetic_valid, "present frames of every synthetic clip (default: cycle T, T/3, 1)")
+      ->check(CLI::Range(0, 100000));
   app.add_option("--json", json_path, "write the report as JSON (fields: docs/parity.md)");
   app.add_option("--show", show, "tensors printed, worst SQNR first");
   bool float_features = false;
   app.add_flag("--float-features", float_features,
                "feed the clip plan the float backbone features quantized to its input instead of the int8 frame "
                "plan's: isolates the temporal plan's error");
-  app.add_option("--min-tensor-sqnr-db", t.min_tensor_sqnr_db, "every compared tensor's SQNR (dB) at least this");
-  app.add_option("--min-tensor-cosine", t.min_tensor_cosine, "every compared tensor's cosine at least this");
-  app.add_option("--min-logit-cosine", t.min_logit_cosine, "action/verb/noun logit cosine, min over clips");
-  app.add_option("--min-top1-agreement", t.min_top1_agreement, "fraction of clips whose argmax agrees, each head");
-  app.add_option("--max-theta-error", t.max_theta_error, "max |theta_float - theta_int8| over parameters and clips");
-  app.add_option("--max-joint-error-mm", t.max_joint_error_mm, "mean keypoint distance (mm) over present frames");
+  app.add_option("--min-tensor-sqnr-db", t.min_tensor_sqnr_db, "every compared tensor's SQNR (dB) at least this")->check(kFinite);
+  app.add_option("--min-tensor-cosine", t.min_tensor_cosine, "every compared tensor's cosine at least this")->check(kFinite);
+  app.add_option("--min-logit-cosine", t.min_logit_cosine, "action/verb/noun logit cosine, min over clips")->check(kFinite);
+  app.add_option("--min-top1-agreement", t.min_top1_agreement, "fraction of clips whose argmax agrees, each head")->check(kFinite);
+  app.add_option("--max-theta-error", t.max_theta_error, "max |theta_float - theta_int8| over parameters and clips")->check(kFinite);
+  app.add_option("--max-joint-error-mm", t.max_joint_error_mm, "mean keypoint distance (mm) over present frames")->check(kFinite);
   app.add_option("--max-action-top1-drop", t.max_action_top1_drop,
-                 "labelled clips: float action top-1 minus int8 action top-1, in points (%)");
+                 "labelled clips: float action top-1 minus int8 action top-1, in points (%)")->check(kFinite);
   app.add_option("--max-mepe-increase-mm", t.max_mepe_increase_mm,
-                 "labelled clips: int8 MEPE minus float MEPE against the labels (mm)");
+                 "labelled clips: int8 MEPE minus float MEPE against the labels (mm)")->check(kFinite);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -138,6 +151,7 @@ int main(int argc, char** argv) {
                                                   mc.image_width,
                                                   synthetic_valid > 0 ? std::min(synthetic_valid, mc.frames) : valid_cycle[i % 3]));
 
+    if (clips.empty()) throw std::runtime_error("no clips to compare (check --clips, --dataset, --limit, --synthetic)");
     std::fprintf(stderr, "sqhoi-parity: %s, %zu clips\n", model.c_str(), clips.size());
     const sqhoi::tools::ParityReport r = sqhoi::tools::RunParity(model, graph, plan, clips, float_features);
     const auto& e = r.e2e;
@@ -298,7 +312,18 @@ int main(int argc, char** argv) {
       if (std::rename(tmp.c_str(), json_path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + json_path);
     }
     for (const std::string& f : failures) std::printf("FAIL %s\n", f.c_str());
-    std::printf("%s\n", failures.empty() ? "parity: PASS" : "parity: FAIL");
+    // Say what was checked: a PASS with no threshold given would claim nothing.
+    std::string checked;
+    for (const auto& [flag, bound] : std::initializer_list<std::pair<const char*, double>>{
+             {"min-tensor-sqnr-db", t.min_tensor_sqnr_db}, {"min-tensor-cosine", t.min_tensor_cosine},
+             {"min-logit-cosine", t.min_logit_cosine}, {"min-top1-agreement", t.min_top1_agreement},
+             {"max-theta-error", t.max_theta_error}, {"max-joint-error-mm", t.max_joint_error_mm},
+             {"max-action-top1-drop", t.max_action_top1_drop}, {"max-mepe-increase-mm", t.max_mepe_increase_mm}})
+      if (!std::isnan(bound)) checked += (checked.empty() ? "" : ", ") + std::string(flag);
+    if (checked.empty())
+      std::printf("parity: no thresholds given, nothing checked (report only)\n");
+    else
+      std::printf("parity: %s (checked: %s)\n", failures.empty() ? "PASS" : "FAIL", checked.c_str());
     return failures.empty() ? 0 : 1;
   } catch (const std::exception& ex) {
     std::cerr << "sqhoi-parity: " << ex.what() << "\n";

@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
   ds->add_option("--out", ds_out, "dataset directory")->required();
   ds->add_option("--seed", ds_seed, "dataset seed (clip i gets ClipSeed(seed, i))");
   ds->add_option("--split-seed", split_seed, "seed of the held-out nouns of S1/S2");
-  ds->add_option("--train-per-action", train_per_action, "training clips per action");
-  ds->add_option("--test-per-action", test_per_action, "test clips per action");
+  ds->add_option("--train-per-action", train_per_action, "training clips per action")->check(CLI::Range(0, 100000));
+  ds->add_option("--test-per-action", test_per_action, "test clips per action")->check(CLI::Range(0, 100000));
   ds->add_flag("--png", pngs, "also write PNG strips of the first 72 clips to png/");
 
   CLI11_PARSE(app, argc, argv);
