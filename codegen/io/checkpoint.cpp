@@ -1,5 +1,7 @@
 #include "codegen/io/checkpoint.hpp"
 
+#include <cmath>
+
 #include "codegen/io/load_error.hpp"
 
 namespace sqhoi::codegen {
@@ -108,6 +110,28 @@ std::map<std::string, std::vector<int64_t>> ExpectedCheckpoint(const Config& c) 
   return s;
 }
 
+namespace {
+
+// The first value of a float tensor that quantization cannot take, or "": NaN
+// and Inf poison every scale downstream, a denormal weight scale underflows to
+// 0 (a NaN bias), and a negative BatchNorm variance has no square root.
+std::string BadValue(const std::string& name, const StTensor& t) {
+  if (t.dtype != StDType::kF32) return "";
+  const bool variance = name.size() >= 12 && name.compare(name.size() - 12, 12, ".running_var") == 0;
+  for (size_t i = 0; i < t.f32.size(); ++i) {
+    const float v = t.f32[i];
+    const char* what = !std::isfinite(v)                                   ? "is not finite"
+                       : std::fpclassify(v) == FP_SUBNORMAL                ? "is denormal (flush it to zero)"
+                       : variance && v < 0.0f                              ? "is a negative variance"
+                                                                           : nullptr;
+    if (what != nullptr)
+      return "tensor '" + name + "': element " + std::to_string(i) + " (" + std::to_string(v) + ") " + what;
+  }
+  return "";
+}
+
+}  // namespace
+
 void ValidateCheckpoint(const Safetensors& st, const Config& c) {
   const Spec expected = ExpectedCheckpoint(c);
   std::vector<std::string> problems;
@@ -124,6 +148,10 @@ void ValidateCheckpoint(const Safetensors& st, const Config& c) {
   }
   for (const auto& [name, t] : st.tensors)
     if (!expected.count(name)) problems.push_back("tensor '" + name + "': unexpected for config '" + c.name + "'");
+  for (const auto& [name, t] : st.tensors) {
+    const std::string problem = BadValue(name, t);
+    if (!problem.empty()) problems.push_back(problem);
+  }
   if (problems.empty()) return;
   std::string message = st.source + ": checkpoint does not match the config (" +
                         std::to_string(problems.size()) + " problems)";

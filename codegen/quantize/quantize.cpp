@@ -43,7 +43,10 @@ ChannelQuantized QuantizeWeightsPerChannel(const std::vector<float>& w, int32_t 
   for (size_t c = 0; c < static_cast<size_t>(out_channels); ++c) {
     float m = 0.0f;
     for (size_t i = 0; i < per; ++i) m = std::max(m, std::fabs(w[c * per + i]));
-    const float scale = m > 0.0f ? m / 127.0f : 1.0f;
+    // An all-zero channel, or one too small for a normal float scale (a folded
+    // BatchNorm can make one), gets scale 1 and so quantizes to zeros: its
+    // contribution is below 1e-36.
+    const float scale = m / 127.0f >= std::numeric_limits<float>::min() ? m / 127.0f : 1.0f;
     r.scales[c] = scale;
     for (size_t i = 0; i < per; ++i) {
       const double v = std::round(static_cast<double>(w[c * per + i]) / scale);

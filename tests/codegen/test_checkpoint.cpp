@@ -1,5 +1,7 @@
 // The checkpoint validator names every missing, unexpected, mistyped or
 // misshapen tensor against what the config implies.
+#include <limits>
+
 #include "test_util.hpp"
 
 namespace sqhoi::codegen {
@@ -33,6 +35,32 @@ TEST(Checkpoint, NoFeatProjWhenWidthEqualsDModel) {
   Config c = testing::TinyConfig();
   c.backbone_widths[3] = c.d_model;
   EXPECT_FALSE(ExpectedCheckpoint(c).count("feat_proj.weight"));
+}
+
+// Values quantization cannot take are named by tensor and element, so codegen
+// stops before writing a package with a zero scale or a NaN bias.
+TEST(CheckpointRejects, NanInfDenormalAndNegativeVariance) {
+  const Config c = testing::TinyConfig();
+  const struct {
+    const char* tensor;
+    size_t element;
+    float value;
+    const char* problem;
+  } cases[] = {
+      {"backbone.conv1.weight", 5, std::numeric_limits<float>::quiet_NaN(), "is not finite"},
+      {"app_encoder.layers.0.ffn.fc1.bias", 2, std::numeric_limits<float>::infinity(), "is not finite"},
+      {"backbone.layer1.0.conv1.weight", 7, 1e-40f, "is denormal"},
+      {"backbone.bn1.running_var", 1, -0.5f, "is a negative variance"},
+  };
+  for (const auto& k : cases) {
+    Safetensors st = testing::RandomCheckpoint(c, 1);
+    st.tensors.at(k.tensor).f32.at(k.element) = k.value;
+    ExpectLoadError([&] { ValidateCheckpoint(st, c); },
+                    {std::string("tensor '") + k.tensor + "': element " + std::to_string(k.element), k.problem});
+  }
+  Safetensors st = testing::RandomCheckpoint(c, 1);
+  st.tensors.at("backbone.conv1.weight").f32.at(0) = -0.5f;  // a negative weight is fine
+  EXPECT_NO_THROW(ValidateCheckpoint(st, c));
 }
 
 TEST(CheckpointRejects, MissingTensor) {

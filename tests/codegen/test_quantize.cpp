@@ -42,6 +42,18 @@ TEST(QuantizeWeightsPerChannel, EachChannelUsesItsOwnMaxAndStaysIn127) {
   EXPECT_THROW(QuantizeWeightsPerChannel(w, 2), std::invalid_argument);
 }
 
+// max|w| / 127 below the smallest normal float would be a denormal or zero
+// scale (a NaN bias downstream): such a channel is quantized as all zeros.
+TEST(QuantizeWeightsPerChannel, AChannelTooSmallForANormalScaleIsZero) {
+  const std::vector<float> w = {1e-37f, -2e-37f, 0.5f, 0.25f};
+  const ChannelQuantized q = QuantizeWeightsPerChannel(w, 2);
+  EXPECT_FLOAT_EQ(q.scales[0], 1.0f);
+  EXPECT_EQ(q.values[0], 0);
+  EXPECT_EQ(q.values[1], 0);
+  EXPECT_FLOAT_EQ(q.scales[1], 0.5f / 127);
+  EXPECT_EQ(q.values[2], 127);
+}
+
 TEST(QuantizeBias, UsesInputTimesWeightScaleAndSaturates) {
   const auto b = QuantizeBias({1.0f, -2.0f, 1e30f}, 0.5f, {0.01f, 0.1f, 1.0f});
   EXPECT_EQ(b[0], 200);
