@@ -32,6 +32,9 @@ inline void Perturb(DType& t, int&) { t = t == DType::kInt32 ? DType::kInt16 : D
 inline void Perturb(Region& r, int&) { r = r == Region::kArena ? Region::kBlob : Region::kArena; }
 inline void Perturb(MaskKind& m, int&) { m = m == MaskKind::kBlock ? MaskKind::kNone : MaskKind::kBlock; }
 inline void Perturb(OpKind& o, int&) { o = o == OpKind::kLut ? OpKind::kConv : OpKind::kLut; }
+inline void Perturb(WeightLayout& l, int&) {
+  l = l == WeightLayout::kPlain ? WeightLayout::kVnni16x4 : WeightLayout::kPlain;
+}
 template <typename T, size_t N>
 void Perturb(T (&values)[N], int& k);
 template <SchemaRow T>
