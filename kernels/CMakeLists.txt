@@ -1,24 +1,47 @@
-# sqhoi_kernels: int8 fixed-point kernels (ref/ is the scalar contract;
-# x86/ and neon/ are bit-exact SIMD variants picked by dispatch.cpp).
+# sqhoi_kernels: int8/int16 fixed-point kernels, one folder per op
+# (conv2d/, fully_connected/, matmul/, softmax/, layernorm/, elementwise/,
+# pool/). In each: <op>_ref.* is the scalar contract, <op>.* the entry points
+# (KernelContext first, a *ScratchBytes twin), <op>_<types>_<isa>.cpp the
+# bit-exact SIMD variants. variant.cpp picks the ISA; fixedpoint/ holds the
+# primitives (scalar, AVX-512, AVX2, NEON) under one name each.
 # Freestanding: no heap, no exceptions, no RTTI, no double.
-file(GLOB SQHOI_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ref/*.cpp)
-add_library(sqhoi_kernels STATIC ${SQHOI_KERNEL_SOURCES} dispatch.cpp)
+set(SQHOI_KERNEL_OPS conv2d fully_connected matmul softmax layernorm elementwise pool)
+set(SQHOI_KERNEL_SOURCES variant.cpp)
+foreach(op ${SQHOI_KERNEL_OPS})
+  file(GLOB op_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${op}/*_ref.cpp)
+  list(APPEND SQHOI_KERNEL_SOURCES ${op_sources})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${op}/${op}.cpp)
+    list(APPEND SQHOI_KERNEL_SOURCES ${op}/${op}.cpp)
+  endif()
+endforeach()
+list(APPEND SQHOI_KERNEL_SOURCES elementwise/add.cpp)
+add_library(sqhoi_kernels STATIC ${SQHOI_KERNEL_SOURCES})
 
 # SIMD variants: per-file ISA flags, so the library still runs on CPUs
-# without them (dispatch.cpp calls a variant only after detecting it).
-# -Wno-maybe-uninitialized: GCC 12 false positive inside its own
-# _mm*_undefined_* intrinsics.
+# without them (an entry point calls a variant only after variant.cpp has
+# detected it). -Wno-(maybe-)uninitialized: GCC 12 false positives inside its
+# own _mm*_undefined_* intrinsics (the masked forms' "undefined" source).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(sqhoi_kernels PRIVATE x86/conv_avx2.cpp x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp x86/add_avx512.cpp)
-  set_source_files_properties(x86/conv_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-Wno-maybe-uninitialized")
-  set_source_files_properties(x86/conv_avx512vnni.cpp x86/conv_avx512vnni_packed.cpp x86/matmul_avx512.cpp x86/softmax_avx512.cpp x86/layernorm_avx512.cpp x86/add_avx512.cpp PROPERTIES COMPILE_OPTIONS
-    "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vnni;-Wno-maybe-uninitialized")
+  set(avx2_sources conv2d/conv2d_s8_avx2.cpp conv2d/conv2d_s16_avx2.cpp)
+  set(avx512_sources conv2d/conv2d_s8_avx512vnni.cpp conv2d/conv2d_s16_avx512vnni.cpp
+    conv2d/conv2d_s8_avx512vnni_packed.cpp matmul/matmul_s8_s16_avx512.cpp softmax/softmax_s32_avx512.cpp
+    layernorm/layernorm_avx512.cpp elementwise/add_s8_avx512.cpp)
+  target_sources(sqhoi_kernels PRIVATE ${avx2_sources} ${avx512_sources})
+  set_source_files_properties(${avx2_sources} PROPERTIES COMPILE_OPTIONS "-mavx2;-Wno-maybe-uninitialized;-Wno-uninitialized")
+  set_source_files_properties(${avx512_sources} PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vnni;-Wno-maybe-uninitialized;-Wno-uninitialized")
   target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_X86_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
-  target_sources(sqhoi_kernels PRIVATE neon/conv_neon_dot.cpp)
-  set_source_files_properties(neon/conv_neon_dot.cpp PROPERTIES COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
+  set(neon_sources conv2d/conv2d_s8_neondot.cpp conv2d/conv2d_s16_neon.cpp)
+  target_sources(sqhoi_kernels PRIVATE ${neon_sources})
+  set_source_files_properties(${neon_sources} PROPERTIES COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
   target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_NEON_KERNELS=1)
 endif()
+
+# Stack proof: every kernel function's frame (GCC/Clang -fstack-usage writes
+# a .su file beside each object) is checked by the kernel_stack_usage test
+# (tests/kernels/CMakeLists.txt): at most 1 KiB, never unbounded.
+target_compile_options(sqhoi_kernels PRIVATE -fstack-usage)
 
 target_include_directories(sqhoi_kernels PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -2,15 +2,8 @@
 
 #include <cstring>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "kernels/quant.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/elementwise.hpp"
-#include "kernels/ref/fully_connected.hpp"
-#include "kernels/ref/layernorm.hpp"
-#include "kernels/ref/matmul.hpp"
-#include "kernels/ref/pool.hpp"
-#include "kernels/ref/softmax.hpp"
 
 namespace sqhoi {
 namespace {
@@ -39,8 +32,15 @@ TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias
   return {reinterpret_cast<const int32_t*>(TensorBytes(p, arena, bias)), p.tensors[bias].shape};
 }
 
+// The kernels' context (this op's scratch, the parallel-for) and the
+// runtime's packed filters.
+struct Ctx {
+  kernels::KernelContext kernel;
+  const OpResources& resources;
+};
+
 template <typename TIn, typename TOut>
-Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const Ctx& context) {
   const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
@@ -64,14 +64,15 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
                       c.conv_scale, c.residual_scale, c.sum_scale};
     fused = &residual;
   }
-  if (context.packed_convs != nullptr && context.packed_convs[index].weights != nullptr)
-    return kernels::Conv2dPacked(params, quant, input, context.packed_convs[index], fused, output, context.parallel);
-  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
-                         output, context.parallel);
+  if (context.resources.packed_convs != nullptr && context.resources.packed_convs[index].weights != nullptr)
+    return kernels::Conv2dPacked(context.kernel, params, quant, input, context.resources.packed_convs[index], fused,
+                                 output);
+  return kernels::Conv2d(context.kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
+                         Bias(p, arena, c.bias), fused, output);
 }
 
 // int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
-Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const Ctx& context) {
   const ConvOp& c = p.convs[index];
   const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
   if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
@@ -80,7 +81,7 @@ Status RunConv(const Plan& p, int32_t index, uint8_t* arena, const KernelContext
                : RunConvAs<int8_t, int8_t>(p, index, arena, context);
 }
 
-Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
+Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena, const kernels::KernelContext& k) {
   ref::MaxPool2dParams params;
   params.filter_h = m.kernel_h;
   params.filter_w = m.kernel_w;
@@ -90,67 +91,68 @@ Status RunMaxPool(const Plan& p, const MaxPoolOp& m, uint8_t* arena) {
   const Shape in = Nhwc(p.tensors[m.input].shape), out = Nhwc(p.tensors[m.output].shape);
   if (Wide(p, m.input)) {
     params.activation = ref::FullRange<int16_t>();
-    return kernels::MaxPool2d(params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
+    return kernels::MaxPool2d(k, params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
   }
-  return kernels::MaxPool2d(params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
+  return kernels::MaxPool2d(k, params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
 }
 
-Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena) {
+Status RunAdd(const Plan& p, const AddOp& a, uint8_t* arena, const kernels::KernelContext& k) {
   const TensorDesc &x = p.tensors[a.input1], &y = p.tensors[a.input2], &out = p.tensors[a.output];
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
   if (!Wide(p, a.output))
-    return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+    return kernels::Add(k, quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
                         {Out8(p, arena, a.output), out.shape});
   // int16 residual stream (ValidatePlan allows exactly these input pairs).
   const TensorView<int16_t> o{Out16(p, arena, a.output), out.shape};
   if (Wide(p, a.input1) && Wide(p, a.input2))
-    return kernels::Add(quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
+    return kernels::Add(k, quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
   if (Wide(p, a.input1))
-    return kernels::AddMixed(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+    return kernels::AddMixed(k, quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
                              {In8(p, arena, a.input2), out.shape}, o);
-  return kernels::AddMixed(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+  return kernels::AddMixed(k, quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
                            {In8(p, arena, a.input2), out.shape}, o);
 }
 
-Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena) {
+Status RunMean(const Plan& p, const MeanRowsOp& m, uint8_t* arena, const kernels::KernelContext& k) {
   const TensorDesc &in = p.tensors[m.input], &out = p.tensors[m.output];
   const Shape in4 = in.shape.rank == 3 ? Nhwc(in.shape) : MakeShape(1, Rows(in), 1, Cols(in));
   const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
   const Shape out2 = MakeShape(1, Cols(in));
   if (Wide(p, m.input) && Wide(p, m.output))
-    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(k, quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
   if (Wide(p, m.input))
-    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
-  return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(k, quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+  return kernels::GlobalAveragePool(k, quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
-Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+Status RunLinear(const Plan& p, int32_t index, uint8_t* arena, const Ctx& context) {
   const LinearOp& l = p.linears[index];
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
   if (Wide(p, l.input)) {  // 16x8
     const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
     if (Wide(p, l.output))
-      return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+      return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                                      {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
-    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
+    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                                    {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
   }
   if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-    return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                                    {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                                    {Out16(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
-  if (context.packed_linears != nullptr && context.packed_linears[index].weights != nullptr)
-    return kernels::FullyConnectedPacked({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
-                                         context.packed_linears[index],
+  if (context.resources.packed_linears != nullptr && context.resources.packed_linears[index].weights != nullptr)
+    return kernels::FullyConnectedPacked(context.kernel, {Act(l.act)}, quant,
+                                         {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+                                         context.resources.packed_linears[index],
                                          {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
-  return kernels::FullyConnected({Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
+  return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, {In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))},
                              {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
                              {Out8(p, arena, l.output), MakeShape(Rows(out), Cols(out))});
 }
 
-Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
+Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena, const kernels::KernelContext& k) {
   const TensorDesc& in = p.tensors[l.input];
   ref::LayerNormParams params;
   params.channels = Cols(in);
@@ -158,13 +160,14 @@ Status RunLayerNorm(const Plan& p, const LayerNormOp& l, uint8_t* arena) {
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
   if (Wide(p, l.input))
-    return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
-  return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+    return kernels::LayerNorm(k, params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(k, params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.
 template <typename Score, typename Prob>
-Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid,
+                         const kernels::KernelContext& kc) {
   const TensorDesc &q = p.tensors[a.q], &k = p.tensors[a.k], &v = p.tensors[a.v], &out = p.tensors[a.output];
   const int32_t lq = Rows(q), lk = Rows(k), d = Cols(q), dh = d / a.heads;
   uint8_t* scratch = ArenaBytes(p, arena, a.scratch);
@@ -180,24 +183,24 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
     const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
     const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
     const ref::MatrixSlices<Score> sc{scores, scores_count, lk, 0, a.score_zero_point};
-    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
-    SQHOI_RETURN_IF_ERROR(kernels::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>(kc, {1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
+    SQHOI_RETURN_IF_ERROR(kernels::Softmax(kc, softmax, mask, {1, lq, lk}, scores, probs));
     const ref::MatrixSlices<const Prob> ph{probs, scores_count, lk, 0, 0};
     const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
     const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
-    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>(kc, {1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
   }
   return Status::Ok();
 }
 
-Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+Status RunAttention(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid, const kernels::KernelContext& k) {
   const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
   if (wide_scores) {
-    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid)
-                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid);
+    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid, k)
+                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid, k);
   }
-  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid)
-                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid);
+  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid, k)
+                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid, k);
 }
 
 // Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
@@ -264,19 +267,61 @@ int16_t OpOutput(const Plan& p, const Op& op) {
   return kNoTensor;
 }
 
-Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
+Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const OpResources& resources) {
+  Ctx context{{}, resources};
+  if (op.scratch != kNoTensor)
+    context.kernel.scratch = ArenaBytes(p, arena, op.scratch), context.kernel.scratch_bytes = p.tensors[op.scratch].bytes;
+  context.kernel.parallel = resources.parallel;
+  const kernels::KernelContext& k = context.kernel;
   switch (op.kind) {
     case OpKind::kConv: return RunConv(p, op.index, arena, context);
-    case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena);
-    case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena);
-    case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena);
+    case OpKind::kMaxPool: return RunMaxPool(p, p.max_pools[op.index], arena, k);
+    case OpKind::kAdd: return RunAdd(p, p.adds[op.index], arena, k);
+    case OpKind::kMeanRows: return RunMean(p, p.means[op.index], arena, k);
     case OpKind::kLinear: return RunLinear(p, op.index, arena, context);
-    case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena);
-    case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid);
+    case OpKind::kLayerNorm: return RunLayerNorm(p, p.layer_norms[op.index], arena, k);
+    case OpKind::kAttention: return RunAttention(p, p.attentions[op.index], arena, valid, k);
     case OpKind::kConcat: return RunConcat(p, p.concats[op.index], arena);
     case OpKind::kLut: return RunLut(p, p.luts[op.index], arena);
   }
   return Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown");
+}
+
+int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v) {
+  using kernels::ActivationType;
+  const auto type = [&](int16_t t) { return Wide(p, t) ? ActivationType::kInt16 : ActivationType::kInt8; };
+  switch (op.kind) {
+    case OpKind::kConv: {
+      const ConvOp& c = p.convs[op.index];
+      return kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
+                                               type(c.input), v);
+    }
+    case OpKind::kLinear: {
+      const LinearOp& l = p.linears[op.index];
+      const TensorDesc& in = p.tensors[l.input];
+      const Shape& w = p.tensors[l.weights].shape;
+      if (Wide(p, l.input) || Wide(p, l.output)) return kernels::FullyConnectedScratchBytes(w, type(l.input), v);
+      return kernels::FullyConnectedPackedScratchBytes(MakeShape(Rows(in), Cols(in)), w, v);  // or unpacked
+    }
+    case OpKind::kAttention: {  // per head: scores = q k^T, softmax, probs v
+      const AttentionOp& a = p.attentions[op.index];
+      const int32_t lq = Rows(p.tensors[a.q]), lk = Rows(p.tensors[a.k]), dh = Cols(p.tensors[a.q]) / a.heads;
+      const int64_t scores = kernels::MatMulABtScratchBytes({1, lq, lk, dh}, v);
+      const int64_t softmax = kernels::SoftmaxScratchBytes({1, lq, lk}, v);
+      const int64_t out = kernels::MatMulABScratchBytes({1, lq, dh, lk}, v);
+      return scores > softmax ? (scores > out ? scores : out) : (softmax > out ? softmax : out);
+    }
+    case OpKind::kLayerNorm: {
+      const TensorDesc& in = p.tensors[p.layer_norms[op.index].input];
+      return kernels::LayerNormScratchBytes({Rows(in), Cols(in)}, v);
+    }
+    case OpKind::kAdd: return kernels::AddScratchBytes(v);
+    case OpKind::kMaxPool:
+    case OpKind::kMeanRows: return kernels::PoolScratchBytes(v);
+    case OpKind::kConcat:
+    case OpKind::kLut: return 0;  // reference only, in the op runner
+  }
+  return 0;
 }
 
 namespace {

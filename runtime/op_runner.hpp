@@ -1,8 +1,8 @@
-// Maps each plan op to its kernel. Compute kernels go through
-// kernels/dispatch.hpp, the one place that picks the SIMD variant (same bits as ref).
+// Maps each plan op to its kernel. Compute kernels go through their entry
+// points (kernels/kernels.hpp), which pick the SIMD variant (same bits as ref).
 #pragma once
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "kernels/status.hpp"
 #include "runtime/plan.hpp"
 
@@ -23,15 +23,22 @@ int16_t OpOutput(const Plan& plan, const Op& op);
 // Optional kernel resources of RunOp (each may be null): a parallel-for that
 // splits conv output pixels into tasks, and conv filters packed ahead of
 // time (PackConvFilters; entry i belongs to plan.convs[i]). Same bits either way.
-struct KernelContext {
+struct OpResources {
   const kernels::ParallelFor* parallel = nullptr;
   const kernels::PackedConv2dFilter* packed_convs = nullptr;    // [plan.convs.size]
   const kernels::PackedConv2dFilter* packed_linears = nullptr;  // [plan.linears.size]
 };
 
 // Runs one op of a validated plan; `valid` is the clip's present frame count
-// (used by attention masks only).
-Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context = {});
+// (used by attention masks only). The kernels get op.scratch (in the arena)
+// as their KernelContext scratch.
+Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, const OpResources& resources = {});
+
+// Bytes of scratch the kernels of `op` need on `variant` (0: none): the
+// kernels' *ScratchBytes twins for the op's shapes and types, covering the
+// packed and unpacked paths. Pure arithmetic on any host; codegen plans
+// op.scratch as a uint8 arena tensor of at least this many bytes.
+int64_t OpScratchBytes(const Plan& plan, const Op& op, kernels::KernelVariant variant);
 
 // Bytes PackConvFilters needs: (plan.convs.size + plan.linears.size)
 // PackedConv2dFilter entries, then every conv filter and linear weight

@@ -15,7 +15,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 5;
+inline constexpr uint32_t kPlanVersion = 6;
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
@@ -75,7 +75,7 @@ struct ActRange {
 // out = (in + 2 pad - kernel) / stride + 1. Weights int8 symmetric per output
 // channel (zero point 0); bias int32 [Cout] at s_in*s_w[c]; per-channel
 // Requantizer[Cout] in the blob at `requant_offset`. bias may be kNoTensor
-// (zero). Runs kernels/ref/conv2d.hpp.
+// (zero). Runs kernels/conv2d/conv2d_ref.hpp.
 // With `residual` (a fused residual block, plan v4): the conv result is
 // requantized to `conv_zero_point` (the unfused conv output's scale), clamped
 // to [-128, 127], then out = TFLite int8 ADD(conv result, residual) as AddOp
@@ -118,7 +118,7 @@ struct AddOp {
 };
 
 // Mean over rows: input [rows, cols] (an image [H, W, C] is rows = H*W) ->
-// output [cols]. kernels/ref/pool.hpp GlobalAveragePool: acc = sum(q - zp_in),
+// output [cols]. kernels/pool/pool_ref.hpp GlobalAveragePool: acc = sum(q - zp_in),
 // acc = Requant(acc) with `scale` = s_in / s_out, rounded division by rows.
 struct MeanRowsOp {
   int16_t input = kNoTensor, output = kNoTensor;
@@ -135,10 +135,10 @@ struct LinearOp {
   ActRange act;
 };
 
-// LayerNorm over the last axis of [rows, cols], kernels/ref/layernorm.hpp
+// LayerNorm over the last axis of [rows, cols], kernels/layernorm/layernorm_ref.hpp
 // (integer statistics, integer inverse sqrt); input int8 or int16 (a residual
 // stream), output int8. Parameters from
-// kernels/ref/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
+// kernels/layernorm/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
 // channel_scale and int32[cols] channel_bias in the blob (gamma, beta and
 // the output quantization folded in), eps_term = round(cols^2 eps / s_in^2).
 // `gamma` / `beta` optionally name those blob entries as tensors (int32
@@ -222,10 +222,14 @@ struct LutOp {
 enum class OpKind : uint8_t { kConv, kMaxPool, kAdd, kMeanRows, kLinear, kLayerNorm, kAttention, kConcat, kLut };
 
 // One step of a plan: the kernel kind and the index into that kind's table.
+// `scratch` (plan v6): a uint8 arena tensor, 64-byte aligned, live at this
+// step only, holding the kernels' working buffers (the KernelContext
+// scratch, OpScratchBytes in runtime/op_runner.hpp); kNoTensor: none needed.
 struct Op {
   OpKind kind = OpKind::kConv;
   int32_t index = 0;
   int32_t name = 0;  // offset into Plan::names, e.g. "backbone.layer1.0.conv1"
+  int16_t scratch = kNoTensor;
 };
 
 // Numbers of config.json the runtime needs.

@@ -257,6 +257,10 @@ Status CheckOps(const Plan& p, const Table<Op>& ops) {
     const int32_t n = TableSize(p, ops[i].kind);
     if (n < 0) return Invalid("plan: op kind unknown", 0, i);
     if (ops[i].index < 0 || ops[i].index >= n) return Invalid("plan: op index outside its kind's table", n, ops[i].index);
+    if (ops[i].scratch == kNoTensor) continue;  // the ring check keeps a scratch tensor off the ring
+    SQHOI_RETURN_IF_ERROR(CheckIndex(p, ops[i].scratch, true, DType::kUInt8, "plan: op scratch index (arena uint8)"));
+    if (T(p, ops[i].scratch).offset % kPlanAlignment != 0)
+      return Invalid("plan: op scratch not 64-byte aligned", 0, T(p, ops[i].scratch).offset);
   }
   return Status::Ok();
 }

@@ -68,7 +68,7 @@ Status Runtime::CheckImage(const ImageView& image) const {
 Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
   for (int32_t i = 0; i < ops.size; ++i) {
     if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
-    const KernelContext context{&parallel_, packed_convs_,
+    const OpResources context{&parallel_, packed_convs_,
                                 packed_convs_ != nullptr ? packed_convs_ + plan_->convs.size : nullptr};
     SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid, context));
     if (observer_.after_op != nullptr) observer_.after_op(observer_.context, *plan_, ops[i], clip_plan, arena_);

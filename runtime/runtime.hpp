@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "kernels/status.hpp"
 #include "runtime/geometry/hand_object.hpp"
 #include "runtime/plan.hpp"

@@ -125,7 +125,7 @@ std::string Row(const sqhoi::LutOp& l) {
 }
 std::string Row(const sqhoi::Op& o) {
   return "{.kind = sqhoi::OpKind::" + std::string(OpKindName(o.kind)) + ", .index = " + I(o.index) +
-         ", .name = " + I(o.name) + "}";
+         ", .name = " + I(o.name) + ", .scratch = " + I(o.scratch) + "}";
 }
 
 // `constexpr T kName[] = {...};` (or nothing for an empty table) and the

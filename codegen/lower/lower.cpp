@@ -8,9 +8,11 @@
 
 #include "codegen/quantize/quantize.hpp"
 #include "kernels/float/float_kernels.hpp"
-#include "kernels/ref/layernorm_params.hpp"
-#include "kernels/ref/params.hpp"
-#include "kernels/ref/softmax_params.hpp"
+#include "kernels/layernorm/layernorm_params.hpp"
+#include "kernels/params.hpp"
+#include "kernels/softmax/softmax_params.hpp"
+#include "kernels/variant.hpp"
+#include "runtime/op_runner.hpp"
 
 namespace sqhoi::codegen {
 
@@ -79,6 +81,7 @@ class Lowerer {
     LowerBackbone();
     PlanInt16Streams();
     LowerTemporal();
+    PlanScratch();
     PlanArena();
     return std::move(p_);
   }
@@ -432,7 +435,7 @@ class Lowerer {
   }
 
   // 16x8: codegen proves each output channel's int32 accumulator bound
-  // (kernels/ref/params.hpp) before emitting the layer.
+  // (kernels/params.hpp) before emitting the layer.
   static void CheckInt16InputBound(const std::vector<int8_t>& w, const std::vector<int32_t>& bias, int32_t out_c,
                                    const std::string& layer) {
     const int64_t depth = static_cast<int64_t>(w.size()) / out_c;
@@ -682,6 +685,37 @@ class Lowerer {
   }
 
   // ---- memory ----
+  // Each op's kernel scratch (runtime OpScratchBytes): a "<op>.scratch" uint8
+  // arena tensor live only at its step, so the memory plan shares scratch
+  // space between ops like any tensors. Sized for every KernelVariant: a
+  // portable package runs whichever variant the CPU picks.
+  void PlanScratch() {
+    std::vector<int64_t> need;  // per step, frame ops first (EmitOp's order)
+    {
+      const sqhoi::Plan view = p_.View();
+      for (const std::vector<sqhoi::Op>* ops : {&p_.frame_ops, &p_.clip_ops})
+        for (const sqhoi::Op& op : *ops) {
+          int64_t bytes = 0;
+          for (int32_t v = 0; v < kernels::kKernelVariantCount; ++v)
+            bytes = std::max(bytes, OpScratchBytes(view, op, static_cast<kernels::KernelVariant>(v)));
+          need.push_back(bytes);
+        }
+    }
+    int32_t step = 0;
+    for (std::vector<sqhoi::Op>* ops : {&p_.frame_ops, &p_.clip_ops})
+      for (sqhoi::Op& op : *ops) {
+        const int64_t bytes = need[static_cast<size_t>(step)];
+        if (bytes > 0) {
+          if (bytes > INT32_MAX) throw std::runtime_error("lower: op scratch above 2 GiB");
+          const std::string name = p_.names.data().c_str() + op.name;  // NUL-terminated at its offset
+          op.scratch = NewTensor(name + ".scratch", Region::kArena, sqhoi::DType::kUInt8,
+                                 MakeShape(static_cast<int32_t>(bytes)), {});
+          first_[op.scratch] = last_[op.scratch] = step;
+        }
+        ++step;
+      }
+  }
+
   void PlanArena() {
     const int32_t last_step = std::max(step_ - 1, 0);
     // Residual adds write over an input that dies at that step.

@@ -36,6 +36,7 @@ Access AccessOf(const sqhoi::Plan& p, const sqhoi::Op& op) {
       break;
     case sqhoi::OpKind::kLut: a.reads = {p.luts[i].input}; a.writes = {p.luts[i].output}; break;
   }
+  if (op.scratch != sqhoi::kNoTensor) a.writes.push_back(op.scratch);  // the kernels' working buffers
   return a;
 }
 

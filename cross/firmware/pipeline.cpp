@@ -4,9 +4,9 @@
 
 #include "cross/firmware/test_data.hpp"
 #include "kernels/quant.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/fully_connected.hpp"
-#include "kernels/ref/pool.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
+#include "kernels/fully_connected/fully_connected_ref.hpp"
+#include "kernels/pool/pool_ref.hpp"
 
 namespace sqhoi::firmware {
 namespace {

@@ -12,7 +12,7 @@
 #include "codegen/io/model_info.hpp"
 #include "codegen/plan/plan_dataflow.hpp"
 #include "codegen/sim/quant_sim.hpp"
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "runtime/op_runner.hpp"
 #include "runtime/runtime.hpp"
 #include "runtime/plan_check.hpp"

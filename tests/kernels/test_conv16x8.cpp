@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "kernels/dispatch.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/fully_connected.hpp"
-#include "kernels/ref/pool.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
+#include "kernels/fully_connected/fully_connected_ref.hpp"
+#include "kernels/pool/pool_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 #include "tests/kernels/variant_test.hpp"
@@ -266,7 +266,7 @@ void ExpectVariantMatchesReference(const Case& c) {
   const ParallelFor parallel = threads.get();
   for (const ParallelFor* p : {static_cast<const ParallelFor*>(nullptr), &parallel}) {
     const auto dispatch = [p](const auto& params, const auto& quant, auto in, auto f, auto b, auto r, auto o) {
-      return kernels::Conv2d(params, quant, in, f, b, r, o, p);
+      return kernels::Conv2d(testing_util::TestContext(p), params, quant, in, f, b, r, o);
     };
     const Status sg = RunConv(c, got, dispatch);
     ASSERT_TRUE(sg.ok()) << sg.message << " in " << c.Describe();
@@ -281,7 +281,7 @@ void ExpectVariantMatchesReference(const Case& c) {
                                static_cast<int64_t>(storage.size()) - 64, &packed)
                   .ok());
   const auto packed_conv = [&](const auto& params, const auto& quant, auto in, auto, auto, auto r, auto o) {
-    return kernels::Conv2dPacked(params, quant, in, packed, r, o, &parallel);
+    return kernels::Conv2dPacked(testing_util::TestContext(&parallel), params, quant, in, packed, r, o);
   };
   if (c.int16_in || c.int16_out) {
     const Status sp = RunConv(c, got, packed_conv);
@@ -340,7 +340,7 @@ TEST_P(Variant16x8, Conv2dErrorsAreTheReferenceErrors) {
   std::vector<int32_t> got;
   const Status want = RunConv(c, got, kRef);
   const auto dispatch = [](const auto& params, const auto& quant, auto in, auto f, auto b, auto r, auto o) {
-    return kernels::Conv2d(params, quant, in, f, b, r, o);
+    return kernels::Conv2d(testing_util::TestContext(), params, quant, in, f, b, r, o);
   };
   const Status have = RunConv(c, got, dispatch);
   EXPECT_EQ(want.code, StatusCode::kUnsupported);
@@ -374,12 +374,12 @@ TEST_P(Variant16x8, FullyConnectedInt16InputMatchesReference) {
     if (int16_out) {
       std::vector<int16_t> want(static_cast<size_t>(m) * n), got(want.size(), 0x5555);
       ASSERT_TRUE(ref::FullyConnected(params, quant, in, wv, bv, {want.data(), MakeShape(m, n)}).ok()) << what;
-      ASSERT_TRUE(kernels::FullyConnected(params, quant, in, wv, bv, {got.data(), MakeShape(m, n)}).ok()) << what;
+      ASSERT_TRUE(kernels::FullyConnected(testing_util::TestContext(), params, quant, in, wv, bv, {got.data(), MakeShape(m, n)}).ok()) << what;
       ASSERT_EQ(want, got) << what;
     } else {
       std::vector<int8_t> want(static_cast<size_t>(m) * n), got(want.size(), 0x55);
       ASSERT_TRUE(ref::FullyConnected(params, quant, in, wv, bv, {want.data(), MakeShape(m, n)}).ok()) << what;
-      ASSERT_TRUE(kernels::FullyConnected(params, quant, in, wv, bv, {got.data(), MakeShape(m, n)}).ok()) << what;
+      ASSERT_TRUE(kernels::FullyConnected(testing_util::TestContext(), params, quant, in, wv, bv, {got.data(), MakeShape(m, n)}).ok()) << what;
       ASSERT_EQ(want, got) << what;
     }
   }

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/conv2d.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 

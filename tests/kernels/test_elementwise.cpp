@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/elementwise.hpp"
+#include "kernels/elementwise/elementwise_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <random>
 
-#include "kernels/ref/fixed_point_math.hpp"
+#include "kernels/fixedpoint/fixed_point_math.hpp"
 
 namespace sqhoi::ref {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/fully_connected.hpp"
+#include "kernels/fully_connected/fully_connected_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 

@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/layernorm.hpp"
-#include "kernels/ref/layernorm_params.hpp"
+#include "kernels/layernorm/layernorm_ref.hpp"
+#include "kernels/layernorm/layernorm_params.hpp"
 
 namespace sqhoi::ref {
 namespace {

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/matmul.hpp"
+#include "kernels/matmul/matmul_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 

@@ -1,4 +1,4 @@
-// Shared validation helpers of the reference kernels (kernels/ref/params.hpp).
+// Shared validation helpers of the reference kernels (kernels/params.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "kernels/ref/params.hpp"
+#include "kernels/params.hpp"
 
 namespace sqhoi::ref {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/pool.hpp"
+#include "kernels/pool/pool_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 

@@ -13,8 +13,8 @@
 #include <random>
 #include <vector>
 
-#include "kernels/ref/softmax.hpp"
-#include "kernels/ref/softmax_params.hpp"
+#include "kernels/softmax/softmax_ref.hpp"
+#include "kernels/softmax/softmax_params.hpp"
 
 namespace sqhoi::ref {
 namespace {

@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "kernels/dispatch.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/fully_connected.hpp"
-#include "kernels/ref/fixed_point_math.hpp"
-#include "kernels/ref/softmax_params.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
+#include "kernels/fully_connected/fully_connected_ref.hpp"
+#include "kernels/fixedpoint/fixed_point_math.hpp"
+#include "kernels/softmax/softmax_params.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
 #include "tests/kernels/variant_test.hpp"
@@ -131,7 +131,7 @@ Status CallConvDispatch(const ConvCase& c, std::vector<int8_t>& out, const Paral
   const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
                         TensorView<const int8_t> filter, TensorView<const int32_t> bias,
                         const ref::Conv2dResidual* residual, TensorView<int8_t> output) {
-    return kernels::Conv2d(params, quant, input, filter, bias, residual, output, parallel);
+    return kernels::Conv2d(testing_util::TestContext(parallel), params, quant, input, filter, bias, residual, output);
   };
   return CallConv(c, out, conv);
 }
@@ -141,7 +141,7 @@ Status CallConvPacked(const ConvCase& c, const PackedConv2dFilter& packed, std::
   const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
                         TensorView<const int8_t>, TensorView<const int32_t>, const ref::Conv2dResidual* residual,
                         TensorView<int8_t> output) {
-    return kernels::Conv2dPacked(params, quant, input, packed, residual, output, parallel);
+    return kernels::Conv2dPacked(testing_util::TestContext(parallel), params, quant, input, packed, residual, output);
   };
   return CallConv(c, out, conv);
 }
@@ -409,7 +409,7 @@ TEST_P(Variant, Conv2dReturnsTheReferenceErrors) {
   c.bias[2] = 0;
   std::vector<int8_t> out(100);
   const ref::Conv2dQuant quant{c.zp_in, c.zp_out, c.requant.data(), nullptr};
-  const Status bad = kernels::Conv2d({}, quant, {c.input.data(), MakeShape(1, 5, 5, 8)}, {c.filter.data(), MakeShape(4, 3, 3, 8)},
+  const Status bad = kernels::Conv2d(testing_util::TestContext(), {}, quant, {c.input.data(), MakeShape(1, 5, 5, 8)}, {c.filter.data(), MakeShape(4, 3, 3, 8)},
                                      {c.bias.data(), MakeShape(4)}, nullptr, {out.data(), MakeShape(1, 4, 3, 4)});
   EXPECT_EQ(bad.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(bad.message, "conv2d: output height");
@@ -445,7 +445,7 @@ FcCase RandomFc(std::mt19937_64& rng, int32_t m, int32_t k, int32_t n) {
 
 // ref and kernels FullyConnected each have an int8- and an int16-output overload.
 constexpr auto kRefFc = [](const auto&... args) { return ref::FullyConnected(args...); };
-constexpr auto kBestFc = [](const auto&... args) { return kernels::FullyConnected(args...); };
+constexpr auto kBestFc = [](const auto&... args) { return kernels::FullyConnected(testing_util::TestContext(), args...); };
 
 template <typename TOut, typename Fn>
 Status CallFc(const FcCase& c, std::vector<TOut>& out, Fn fc) {
@@ -476,7 +476,7 @@ void ExpectFcMatchesReference(const FcCase& c) {
                                c.zp_in, aligned, PackedConv2dFilterBytes(v, shape), &packed).ok());
   const auto fc = [&](const ref::FullyConnectedParams& params, const ref::FullyConnectedQuant& quant,
                       TensorView<const int8_t> input, TensorView<const int8_t>, TensorView<const int32_t>,
-                      TensorView<int8_t> output) { return kernels::FullyConnectedPacked(params, quant, input, packed, output); };
+                      TensorView<int8_t> output) { return kernels::FullyConnectedPacked(testing_util::TestContext(), params, quant, input, packed, output); };
   const Status sp = CallFc(c, got, fc);
   ASSERT_TRUE(sp.ok()) << sp.message;
   for (size_t i = 0; i < want.size(); ++i)
@@ -601,8 +601,8 @@ void ExpectMatMulMatchesReference(std::mt19937_64& rng, bool b_transposed, const
   const MatrixSlices<TC> cw{want.data(), static_cast<int64_t>(want.size()), mc.c_row, mc.c_head, mc.zp_c};
   const MatrixSlices<TC> cg{got.data(), static_cast<int64_t>(got.size()), mc.c_row, mc.c_head, mc.zp_c};
   const Status sw = b_transposed ? ref::MatMulABt<TA, TC>(sh, mc.quant, as, bs, cw) : ref::MatMulAB<TA, TC>(sh, mc.quant, as, bs, cw);
-  const Status sg = b_transposed ? kernels::MatMulABt<TA, TC>(sh, mc.quant, as, bs, cg)
-                                 : kernels::MatMulAB<TA, TC>(sh, mc.quant, as, bs, cg);
+  const Status sg = b_transposed ? kernels::MatMulABt<TA, TC>(testing_util::TestContext(), sh, mc.quant, as, bs, cg)
+                                 : kernels::MatMulAB<TA, TC>(testing_util::TestContext(), sh, mc.quant, as, bs, cg);
   ASSERT_EQ(sw.code, sg.code) << sw.message << " / " << sg.message;
   ASSERT_STREQ(sw.message, sg.message);
   for (size_t i = 0; i < want.size(); ++i)  // untouched gaps between rows and heads must stay 7 too
@@ -683,7 +683,7 @@ void ExpectSoftmaxMatchesReference(uint64_t seed, int cases) {
     if (Uniform(rng, 0, 3) == 0) mask.window = Uniform(rng, 0, dims.keys / dims.queries);
     std::vector<Out> want(n, Out{3}), got(n, Out{5});
     const Status sw = ref::Softmax(params, mask, dims, in.data(), want.data());
-    const Status sg = kernels::Softmax(params, mask, dims, in.data(), got.data());
+    const Status sg = kernels::Softmax(testing_util::TestContext(), params, mask, dims, in.data(), got.data());
     ASSERT_EQ(sw.code, sg.code);
     ASSERT_TRUE(sw.ok()) << sw.message;
     for (size_t e = 0; e < n; ++e)
@@ -732,12 +732,12 @@ TEST_P(Variant, SoftmaxErrorsAndLongRowsMatchReference) {
   for (auto& x : in) x = RandomElem<int8_t>(rng);
   std::vector<int16_t> want(5000), got(5000);
   ASSERT_TRUE(ref::Softmax(params, {}, {1, 1, 5000}, in.data(), want.data()).ok());  // past the SIMD buffer
-  ASSERT_TRUE(kernels::Softmax(params, {}, {1, 1, 5000}, in.data(), got.data()).ok());
+  ASSERT_TRUE(kernels::Softmax(testing_util::TestContext(), params, {}, {1, 1, 5000}, in.data(), got.data()).ok());
   EXPECT_EQ(got, want);
   ref::SoftmaxMask bad;
   bad.window = 3;
   const Status sw = ref::Softmax(params, bad, {1, 4, 10}, in.data(), want.data());
-  const Status sg = kernels::Softmax(params, bad, {1, 4, 10}, in.data(), got.data());
+  const Status sg = kernels::Softmax(testing_util::TestContext(), params, bad, {1, 4, 10}, in.data(), got.data());
   EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(sg.message, sw.message);
   EXPECT_EQ(sg.found, sw.found);
@@ -774,7 +774,7 @@ void ExpectLayerNormMatchesReference(uint64_t seed, int cases) {
     params.channel_bias = bias.data();
     std::vector<Out> want(n, Out{3}), got(n, Out{5});
     const Status sw = ref::LayerNorm(params, dims, in.data(), want.data());
-    const Status sg = kernels::LayerNorm(params, dims, in.data(), got.data());
+    const Status sg = kernels::LayerNorm(testing_util::TestContext(), params, dims, in.data(), got.data());
     ASSERT_TRUE(sw.ok()) << sw.message;
     ASSERT_TRUE(sg.ok()) << sg.message;
     for (size_t e = 0; e < n; ++e)
@@ -797,12 +797,12 @@ TEST_P(Variant, LayerNormReturnsTheReferenceErrors) {
   scale[9].shift = 31;
   ref::LayerNormParams params{16, 0, scale.data(), bias.data()};
   const Status sw = ref::LayerNorm(params, {2, 16}, in.data(), out.data());
-  const Status sg = kernels::LayerNorm(params, {2, 16}, in.data(), out.data());
+  const Status sg = kernels::LayerNorm(testing_util::TestContext(), params, {2, 16}, in.data(), out.data());
   EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
   EXPECT_STREQ(sg.message, sw.message);
   EXPECT_EQ(sg.expected, 9);
   params.channels = 15;
-  EXPECT_STREQ(kernels::LayerNorm(params, {2, 16}, in.data(), out.data()).message,
+  EXPECT_STREQ(kernels::LayerNorm(testing_util::TestContext(), params, {2, 16}, in.data(), out.data()).message,
                "layernorm: params.channels != dims.channels");
 }
 
@@ -817,7 +817,7 @@ void ExpectAddMatches(const ref::AddQuant& q, ref::ActivationRange act, const st
   ASSERT_TRUE(ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape}).ok()) << what;
   std::vector<int8_t> x = a, y = b, got(a.size(), 5);
   int8_t* out = in_place == 1 ? x.data() : in_place == 2 ? y.data() : got.data();
-  const Status s = kernels::Add(q, act, {x.data(), shape}, {y.data(), shape}, {out, shape});
+  const Status s = kernels::Add(testing_util::TestContext(), q, act, {x.data(), shape}, {y.data(), shape}, {out, shape});
   ASSERT_TRUE(s.ok()) << s.message << " " << what;
   for (size_t e = 0; e < a.size(); ++e) ASSERT_EQ(int{out[e]}, int{want[e]}) << "add element " << e << " " << what;
 }
@@ -871,7 +871,7 @@ TEST_P(Variant, AddMatchesReferenceAtRequantizerLimits) {
     const Shape shape = MakeShape(n);
     const ref::ActivationRange act = ref::FullRange<int8_t>();
     const Status sw = ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape});
-    const Status sg = kernels::Add(q, act, {a.data(), shape}, {b.data(), shape}, {got.data(), shape});
+    const Status sg = kernels::Add(testing_util::TestContext(), q, act, {a.data(), shape}, {b.data(), shape}, {got.data(), shape});
     ASSERT_EQ(sg.code, sw.code) << "case " << i;
     EXPECT_STREQ(sg.message, sw.message);
     if (!sw.ok()) continue;
@@ -887,12 +887,12 @@ TEST_P(Variant, AddReturnsTheReferenceErrors) {
   ref::AddQuant q{0, 0, 0, 20, {1 << 30, -1}, {1 << 30, -1}, {1 << 30, -20}};
   const auto both = [&](const ref::AddQuant& bad, TensorView<const int8_t> y, const char* message) {
     const Status sw = ref::Add<int8_t>(bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
-    const Status sg = kernels::Add(bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
+    const Status sg = kernels::Add(testing_util::TestContext(), bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
     EXPECT_EQ(sg.code, sw.code);
     EXPECT_STREQ(sg.message, sw.message);
     EXPECT_STREQ(sg.message, message);
   };
-  ASSERT_TRUE(kernels::Add(q, ref::FullRange<int8_t>(), {a.data(), shape}, {b.data(), shape}, {out.data(), shape}).ok());
+  ASSERT_TRUE(kernels::Add(testing_util::TestContext(), q, ref::FullRange<int8_t>(), {a.data(), shape}, {b.data(), shape}, {out.data(), shape}).ok());
   ref::AddQuant negative = q;
   negative.input2.multiplier = -(1 << 30);  // negative multipliers are not allowed
   both(negative, {b.data(), shape}, "add: quantization (zero point, requantizer, left shift or sum bound) invalid");
@@ -941,12 +941,12 @@ TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
                                                            {want.data(), shape}).ok())) << what;
       std::vector<int16_t> x = a16;  // in place over the int16 input every other case
       int16_t* out = i % 4 == 0 ? x.data() : got.data();
-      ASSERT_TRUE(kernels::AddMixed(q, act, {x.data(), shape}, {b.data(), shape}, {out, shape}).ok()) << what;
+      ASSERT_TRUE(kernels::AddMixed(testing_util::TestContext(), q, act, {x.data(), shape}, {b.data(), shape}, {out, shape}).ok()) << what;
       for (int32_t e = 0; e < n; ++e) ASSERT_EQ(out[e], want[static_cast<size_t>(e)]) << "element " << e << " " << what;
     } else {
       ASSERT_TRUE((ref::AddMixed<int8_t, int8_t, int16_t>(q, act, {a8.data(), shape}, {b.data(), shape},
                                                           {want.data(), shape}).ok())) << what;
-      ASSERT_TRUE(kernels::AddMixed(q, act, {a8.data(), shape}, {b.data(), shape}, {got.data(), shape}).ok()) << what;
+      ASSERT_TRUE(kernels::AddMixed(testing_util::TestContext(), q, act, {a8.data(), shape}, {b.data(), shape}, {got.data(), shape}).ok()) << what;
       EXPECT_EQ(got, want) << what;
     }
   }
@@ -956,11 +956,142 @@ TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
   const Shape shape = MakeShape(20);
   const Status sw = ref::AddMixed<int16_t, int8_t, int16_t>(bad, ref::FullRange<int16_t>(), {a.data(), shape},
                                                             {b.data(), shape}, {out.data(), shape});
-  const Status sg = kernels::AddMixed(bad, ref::FullRange<int16_t>(), {a.data(), shape}, {b.data(), shape},
+  const Status sg = kernels::AddMixed(testing_util::TestContext(), bad, ref::FullRange<int16_t>(), {a.data(), shape}, {b.data(), shape},
                                       {out.data(), shape});
   EXPECT_EQ(sg.code, StatusCode::kUnsupported);
   EXPECT_EQ(sg.code, sw.code);
   EXPECT_STREQ(sg.message, sw.message);
+}
+
+// ---- Scratch: the *ScratchBytes twins are exact -------------------------------
+
+// `bytes` of 64-byte aligned scratch (data() aligned), for exact-size checks.
+struct Scratch {
+  std::vector<uint8_t> storage;
+  uint8_t* data = nullptr;
+  explicit Scratch(int64_t bytes) : storage(static_cast<size_t>(bytes) + 64) {
+    data = storage.data() + (64 - reinterpret_cast<uintptr_t>(storage.data()) % 64) % 64;
+  }
+};
+
+Status CallConvWith(const ConvCase& c, std::vector<int8_t>& out, const KernelContext& context,
+                    const PackedConv2dFilter* packed) {
+  const auto conv = [&](const ref::Conv2dParams& params, const ref::Conv2dQuant& quant, TensorView<const int8_t> input,
+                        TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        const ref::Conv2dResidual* residual, TensorView<int8_t> output) {
+    return packed != nullptr ? kernels::Conv2dPacked(context, params, quant, input, *packed, residual, output)
+                             : kernels::Conv2d(context, params, quant, input, filter, bias, residual, output);
+  };
+  return CallConv(c, out, conv);
+}
+
+// Conv2d and Conv2dPacked run with exactly their twin's bytes (on 1 thread,
+// and on a ParallelFor of 2 that then stays on one task: bit-identical), and
+// a scratch one 64-byte line short is kBufferTooSmall naming the op.
+TEST_P(Variant, Conv2dRunsInExactlyItsScratchBytesAndNamesTheOpWhenShort) {
+  std::mt19937_64 rng(501);
+  tools::StdThreadParallelFor threads(2);
+  const ParallelFor parallel = threads.get();
+  for (int i = 0; i < 30; ++i) {
+    ConvCase c = RandomShape(rng);
+    FillData(rng, c);
+    std::vector<int8_t> want, got;
+    ASSERT_TRUE(CallConv(c, want, RefConv2d).ok());
+    const Shape filter = MakeShape(c.cout, c.kh, c.kw, c.cin), output = MakeShape(c.n, c.OutH(), c.OutW(), c.cout);
+    const PackedFilter pf(c, ActiveKernelVariant());
+    ASSERT_TRUE(pf.status.ok());
+    struct Path {
+      const char* name;
+      int64_t bytes;
+      const PackedConv2dFilter* packed;
+    };
+    const Path paths[] = {
+        {"Conv2d", Conv2dScratchBytes(filter, ActivationType::kInt8, ActiveKernelVariant()), nullptr},
+        {"Conv2dPacked", Conv2dPackedScratchBytes(filter, output, ActivationType::kInt8, ActiveKernelVariant()),
+         &pf.packed}};
+    for (const Path& path : paths) {
+      if (ActiveKernelVariant() == KernelVariant::kScalar) EXPECT_EQ(path.bytes, 0) << path.name;
+      Scratch exact(path.bytes);
+      for (const ParallelFor* p : {static_cast<const ParallelFor*>(nullptr), &parallel}) {
+        const Status s = CallConvWith(c, got, {path.bytes > 0 ? exact.data : nullptr, path.bytes, p}, path.packed);
+        ASSERT_TRUE(s.ok()) << path.name << ": " << s.message << " in " << c.Describe();
+        ExpectSameOutput(want, got, c, path.name);
+      }
+      if (path.bytes == 0) continue;
+      const Status short_by_one = CallConvWith(c, got, {exact.data, path.bytes - 64, nullptr}, path.packed);
+      EXPECT_EQ(short_by_one.code, StatusCode::kBufferTooSmall) << path.name << " in " << c.Describe();
+      EXPECT_EQ(short_by_one.expected, path.bytes);
+      EXPECT_NE(std::string(short_by_one.message).find("conv2d"), std::string::npos) << short_by_one.message;
+    }
+  }
+}
+
+// A scratch of two task slices splits a conv over two tasks; any split is
+// bit-identical to one thread.
+TEST_P(Variant, Conv2dTasksAreCappedByScratchSlicesAndAgree) {
+  std::mt19937_64 rng(502);
+  ConvCase c;
+  c.h = c.w = 12, c.cin = 16, c.cout = 24, c.kh = c.kw = 3, c.pad = {1, 1, 1, 1};
+  FillData(rng, c);
+  std::vector<int8_t> want, got;
+  ASSERT_TRUE(CallConv(c, want, RefConv2d).ok());
+  const int64_t one = Conv2dScratchBytes(MakeShape(c.cout, c.kh, c.kw, c.cin), ActivationType::kInt8, ActiveKernelVariant());
+  Scratch two(2 * one);
+  for (int32_t n : {2, 3, 7}) {
+    tools::StdThreadParallelFor threads(n);
+    const ParallelFor parallel = threads.get();
+    ASSERT_TRUE(CallConvWith(c, got, {one > 0 ? two.data : nullptr, 2 * one, &parallel}, nullptr).ok());
+    ExpectSameOutput(want, got, c, "Conv2d over two scratch slices");
+  }
+}
+
+// The twins of the attention kernels size what the variants use: exactly
+// enough runs, a line less is kBufferTooSmall naming the op.
+TEST_P(Variant, MatMulAndSoftmaxRunInExactlyTheirScratchBytes) {
+  std::mt19937_64 rng(503);
+  const MatMulShape sh{2, 5, 37, 70};
+  const std::vector<int8_t> a = RandomInt8(rng, 2 * 5 * 70), b = RandomInt8(rng, 2 * 37 * 70);
+  std::vector<int8_t> c(2 * 5 * 37);
+  const MatMulQuant q{testing_util::RandomRequantizer(rng, 3000.0), ref::FullRange<int8_t>()};
+  const MatrixSlices<const int8_t> as{a.data(), static_cast<int64_t>(a.size()), 70, 5 * 70, 3};
+  const MatrixSlices<const int8_t> bs{b.data(), static_cast<int64_t>(b.size()), 70, 37 * 70, -2};
+  const MatrixSlices<int8_t> cs{c.data(), static_cast<int64_t>(c.size()), 37, 5 * 37, 1};
+  const int64_t need = MatMulABtScratchBytes(sh, ActiveKernelVariant());
+  Scratch exact(need);
+  ASSERT_TRUE((kernels::MatMulABt<int8_t, int8_t>({need > 0 ? exact.data : nullptr, need, nullptr}, sh, q, as, bs, cs).ok()));
+  if (need > 0) {
+    const Status s = kernels::MatMulABt<int8_t, int8_t>({exact.data, need - 64, nullptr}, sh, q, as, bs, cs);
+    EXPECT_EQ(s.code, StatusCode::kBufferTooSmall);
+    EXPECT_NE(std::string(s.message).find("matmul"), std::string::npos) << s.message;
+  }
+  ref::SoftmaxParams params;
+  ASSERT_TRUE(ref::MakeSoftmaxParams(0.05f, 1.0f, &params).ok());
+  const ref::SoftmaxDims dims{1, 3, 300};
+  const std::vector<int8_t> in = RandomInt8(rng, 3 * 300);
+  std::vector<int16_t> out(3 * 300);
+  const int64_t sneed = SoftmaxScratchBytes(dims, ActiveKernelVariant());
+  Scratch sexact(sneed);
+  ASSERT_TRUE(kernels::Softmax({sneed > 0 ? sexact.data : nullptr, sneed, nullptr}, params, {}, dims, in.data(), out.data()).ok());
+  if (sneed > 0) {
+    const Status s = kernels::Softmax({sexact.data, sneed - 64, nullptr}, params, {}, dims, in.data(), out.data());
+    EXPECT_EQ(s.code, StatusCode::kBufferTooSmall);
+    EXPECT_NE(std::string(s.message).find("softmax"), std::string::npos) << s.message;
+  }
+}
+
+// Codegen sizes scratch for every variant on one host: the twins need no
+// variant to be built in (the NEON sizes are computable on x86 and back).
+TEST(KernelScratch, EveryVariantsBytesAreComputableOnAnyHost) {
+  const Shape filter = MakeShape(64, 3, 3, 64);
+  EXPECT_EQ(Conv2dScratchBytes(filter, ActivationType::kInt8, KernelVariant::kScalar), 0);
+  for (KernelVariant v : {KernelVariant::kAvx2, KernelVariant::kAvx512Vnni, KernelVariant::kNeonDot})
+    for (ActivationType t : {ActivationType::kInt8, ActivationType::kInt16}) {
+      const int64_t bytes = Conv2dScratchBytes(filter, t, v);
+      EXPECT_GT(bytes, 4 * 576) << KernelVariantName(v);  // four gathered windows at least
+      EXPECT_EQ(bytes % 64, 0) << KernelVariantName(v);
+    }
+  EXPECT_EQ(Conv2dScratchBytes(MakeShape(8, 3, 3, 1024), ActivationType::kInt8, KernelVariant::kNeonDot), 0)
+      << "K > 4608 runs the reference";
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, Variant, testing_util::AllKernelVariants(),

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <string>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 
 namespace testing_util {
 
@@ -28,6 +28,13 @@ inline auto AllKernelVariants() {
   using sqhoi::kernels::KernelVariant;
   return ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
                            KernelVariant::kNeonDot);
+}
+
+// A KernelContext whose scratch fits every test shape on any variant and up
+// to 8 tasks (8 MiB, 64-byte aligned; the exact twins are tested apart).
+inline sqhoi::kernels::KernelContext TestContext(const sqhoi::kernels::ParallelFor* parallel = nullptr) {
+  alignas(64) static uint8_t scratch[8 << 20];
+  return {scratch, sizeof(scratch), parallel};
 }
 
 // "neon-dot" -> "neondot": gtest parameter names are identifiers.

@@ -3,11 +3,12 @@
 // attention within a few output steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
 
-#include "kernels/ref/softmax_params.hpp"
+#include "kernels/softmax/softmax_params.hpp"
 #include "runtime/op_runner.hpp"
 
 namespace sqhoi {
@@ -23,11 +24,11 @@ constexpr float kInScale = 1.0f / 16.0f, kScoreScale = 0.1f, kOutScale = 1.0f / 
 constexpr double kTolerance = 0.05;
 
 struct AttentionCase {
-  alignas(64) uint8_t arena[1024] = {};
-  TensorDesc tensors[5];
+  alignas(64) uint8_t arena[4096] = {};
+  TensorDesc tensors[6];
   AttentionOp op;
   Plan plan;
-  Op run{OpKind::kAttention, 0, 0};
+  Op run{OpKind::kAttention, 0, 0, 5};  // tensor 5: the kernels' scratch (Op::scratch)
 
   explicit AttentionCase(MaskSpec mask) {
     const int64_t scratch = AttentionScratchBytes(kLq, kLk, DType::kInt8, DType::kUInt8);
@@ -48,6 +49,12 @@ struct AttentionCase {
     op.output_scale = QuantizeMultiplier(kInScale / 256.0f / kOutScale);
     plan.tensors = {tensors, 5};
     plan.attentions = {&op, 1};
+    int64_t kernel_scratch = 64;
+    for (int32_t v = 0; v < kernels::kKernelVariantCount; ++v)
+      kernel_scratch = std::max(kernel_scratch, OpScratchBytes(plan, run, static_cast<kernels::KernelVariant>(v)));
+    tensors[5] = {0, Region::kArena, DType::kUInt8, 320, kernel_scratch, MakeShape(static_cast<int32_t>(kernel_scratch)), {}};
+    EXPECT_LE(320 + kernel_scratch, static_cast<int64_t>(sizeof(arena)));
+    plan.tensors = {tensors, 6};
     plan.arena_bytes = sizeof(arena);
     std::mt19937 rng(7);
     for (int i = 0; i < 256; ++i) arena[i] = static_cast<uint8_t>(static_cast<int8_t>(rng() % 81) - 40);  // int8 in [-40, 40]: reals within +-2.5, scores within +-12.5

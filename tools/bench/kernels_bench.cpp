@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "tools/bench/sqhoi_bench/peak.hpp"
 
 
@@ -59,10 +59,16 @@ struct ConvData {
   }
 };
 
+// Kernel scratch for every shape here (a few hundred KiB at most), 64-byte aligned.
+sqhoi::kernels::KernelContext BenchContext() {
+  alignas(64) static uint8_t scratch[1 << 20];
+  return {scratch, sizeof(scratch), nullptr};
+}
+
 sqhoi::Status RunConv(const ConvShape& s, ConvData& d) {
   const sqhoi::ref::Conv2dParams params{s.stride, s.stride, {s.pad, s.pad, s.pad, s.pad}, {-3, 127}};  // fused ReLU
   const sqhoi::ref::Conv2dQuant quant{-7, -3, d.requant.data(), s.cin == 3 ? d.pad_values.data() : nullptr};
-  return sqhoi::kernels::Conv2d(params, quant, {d.input.data(), sqhoi::MakeShape(1, s.in_hw, s.in_hw, s.cin)},
+  return sqhoi::kernels::Conv2d(BenchContext(), params, quant, {d.input.data(), sqhoi::MakeShape(1, s.in_hw, s.in_hw, s.cin)},
                                 {d.filter.data(), sqhoi::MakeShape(s.cout, s.k, s.k, s.cin)},
                                 {d.bias.data(), sqhoi::MakeShape(s.cout)}, nullptr,
                                 {d.output.data(), sqhoi::MakeShape(1, s.OutHw(), s.OutHw(), s.cout)});
@@ -87,7 +93,7 @@ struct PackedData {
 sqhoi::Status RunConvPacked(const ConvShape& s, ConvData& d, const PackedData& p) {
   const sqhoi::ref::Conv2dParams params{s.stride, s.stride, {s.pad, s.pad, s.pad, s.pad}, {-3, 127}};
   const sqhoi::ref::Conv2dQuant quant{-7, -3, d.requant.data(), s.cin == 3 ? d.pad_values.data() : nullptr};
-  return sqhoi::kernels::Conv2dPacked(params, quant, {d.input.data(), sqhoi::MakeShape(1, s.in_hw, s.in_hw, s.cin)},
+  return sqhoi::kernels::Conv2dPacked(BenchContext(), params, quant, {d.input.data(), sqhoi::MakeShape(1, s.in_hw, s.in_hw, s.cin)},
                                       p.packed, nullptr,
                                       {d.output.data(), sqhoi::MakeShape(1, s.OutHw(), s.OutHw(), s.cout)});
 }

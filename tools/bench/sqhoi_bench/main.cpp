@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "runtime/op_runner.hpp"
 #include "runtime/runtime.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 
 namespace sqhoi::bench {
 

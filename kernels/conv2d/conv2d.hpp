@@ -1,0 +1,104 @@
+// Conv2d entry points: the same arguments as ref::Conv2d (conv2d_ref.hpp)
+// after a KernelContext, forwarding to the best variant this CPU runs
+// (kernels/variant.hpp). Every variant is bit-exact with the scalar reference
+// (tests/kernels/test_variants.cpp); validation is the reference's own, so
+// errors are the same Status values whichever variant runs.
+//
+// Variants (this folder): conv2d_s8_{avx512vnni,avx2,neondot}.cpp for int8
+// inputs, conv2d_s16_{avx512vnni,avx2,neon}.cpp for int16 inputs (16x8),
+// conv2d_s8_avx512vnni_packed.cpp over a PackedConv2dFilter; all for
+// K = K_h*K_w*C_in <= 4608 (larger depths run the reference). Their working
+// buffers are the context's scratch: Conv2dScratchBytes per task.
+#pragma once
+
+#include <cstdint>
+
+#include "kernels/context.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
+#include "kernels/status.hpp"
+#include "kernels/tensor.hpp"
+#include "kernels/variant.hpp"
+
+namespace sqhoi::kernels {
+
+using ref::Conv2dParams;
+using ref::Conv2dQuant;
+using ref::Conv2dResidual;
+using ref::Conv2dResidual16;
+
+// Scratch bytes one task of Conv2d needs on `variant` (0: the reference
+// runs, e.g. kScalar or K > 4608): filter OHWI, input element type. Pure
+// arithmetic, the same on every host (codegen sizes aarch64 packages on x86).
+// With context.parallel, the pixels split into at most scratch_bytes / this
+// many tasks (bit-identical for any count).
+int64_t Conv2dScratchBytes(const Shape& filter, ActivationType input, KernelVariant variant);
+
+// `context.parallel` (optional) splits the output pixels of the SIMD
+// variants into tasks (the scalar reference runs on the calling thread).
+Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual* residual, TensorView<int8_t> output);
+// 16x8 (ref::Conv2d's int16 overloads): an int16 input runs the conv2d_s16_*
+// variants; an int8 input with an int16 output runs the conv2d_s8_* ones.
+Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+              const Conv2dResidual* residual, TensorView<int8_t> output);
+
+// ---- Packed convolution filters --------------------------------------------
+// A Conv2d filter laid out ahead of time for one variant's microkernel, with
+// the input zero point and bias folded in. Today only kAvx512Vnni has a
+// packed layout: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output channels
+// x 4 depth bytes per 64-byte vector, zero-padded) followed by int32
+// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. Other
+// variants (and the scalar fallback) use the original filter it points to.
+struct PackedConv2dFilter {
+  KernelVariant variant = KernelVariant::kScalar;  // whose layout `weights` is in
+  TensorView<const int8_t> filter;                 // the OHWI original (validation, other variants)
+  TensorView<const int32_t> bias;                  // the original bias (data may be null)
+  int32_t input_zero_point = 0;                    // folded into bias_corr
+  const int8_t* weights = nullptr;                 // nullptr: no packed layout, the original is used
+  const int32_t* bias_corr = nullptr;
+};
+
+// Bytes PackConv2dFilter needs for `variant` (0: that variant has no packed layout).
+int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter);
+
+// Packs `filter` (OHWI) and `bias` for `variant` into `buffer` (64-byte
+// aligned, >= PackedConv2dFilterBytes). Filter and bias must outlive `packed`,
+// which points at them and at `buffer`. For a variant without a packed
+// layout, buffer may be null and `packed` just points at the original.
+Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
+                        int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed);
+
+// Scratch bytes one task of Conv2dPacked needs on `variant` over an output
+// of `output` (NHWC) pixels: the packed microkernel's (kAvx512Vnni, int8
+// input) or else Conv2d's, as the call may run either.
+int64_t Conv2dPackedScratchBytes(const Shape& filter, const Shape& output, ActivationType input,
+                                 KernelVariant variant);
+
+// Conv2d over a packed filter: the packed microkernel when `filter.variant`
+// is the active variant, else Conv2d on the original filter; bit-identical to
+// ref::Conv2d either way. quant.input_zero_point must be the packed one.
+Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+                    TensorView<const int8_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
+                    TensorView<int8_t> output);
+// 16x8: an int8 input with an int16 output (the stem) runs the packed
+// microkernel too; an int16 input has no packed layout yet (Conv2d on the
+// original filter).
+Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+                    TensorView<const int8_t> input, const PackedConv2dFilter& filter,
+                    const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+                    TensorView<const int16_t> input, const PackedConv2dFilter& filter,
+                    const Conv2dResidual16* residual, TensorView<int16_t> output);
+Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
+                    TensorView<const int16_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
+                    TensorView<int8_t> output);
+
+}  // namespace sqhoi::kernels
