@@ -109,6 +109,14 @@ add_test(NAME firmware_all_runtime_code_links_without_allocator
   COMMAND ${CMAKE_COMMAND} -DNM=${SQHOI_ARM_NM} -DELF=$<TARGET_FILE:sqhoi_firmware_all_code> -P ${check})
 set_tests_properties(firmware_all_runtime_code_links_without_allocator PROPERTIES LABELS firmware)
 
+# The firmware stack is small (16 KiB): no kernel function compiled for the
+# Cortex-M55 keeps more than 1 KiB on it (the -fstack-usage files of
+# sqhoi_kernels; the same check as the host's kernel_stack_usage test).
+add_test(NAME firmware_kernel_stack_usage COMMAND ${CMAKE_COMMAND}
+  -DSU_DIR=${PROJECT_BINARY_DIR}/kernels/CMakeFiles/sqhoi_kernels.dir -DLIMIT=1024
+  -P ${PROJECT_SOURCE_DIR}/cmake/check_stack_usage.cmake)
+set_tests_properties(firmware_kernel_stack_usage PROPERTIES LABELS firmware)
+
 # A firmware project consuming sqhoi: installed package and add_subdirectory.
 foreach(mode package subdirectory)
   add_test(NAME firmware_consumer_builds_via_${mode}

@@ -49,6 +49,15 @@ TEST(PlanCheck, RejectsOpIndexOutsideItsTable) {
                "plan: op index outside its kind's table");
 }
 
+// Op::scratch (plan v6) must be an arena uint8 tensor (the kernels' SIMD
+// buffers); ValidatePlan also keeps it 64-byte aligned and off the ring.
+TEST(PlanCheck, RejectsAnOpScratchThatIsNotAnArenaUint8Tensor) {
+  EXPECT_STREQ(Corrupt([](TinyPlan& t) { t.clip_ops[1].scratch = kPad; }).message,
+               "plan: op output is not an arena tensor");
+  EXPECT_STREQ(Corrupt([](TinyPlan& t) { t.clip_ops[1].scratch = kAction; }).message,
+               "plan: op tensor has the wrong dtype");
+}
+
 TEST(PlanCheck, RejectsOpWritingTheBlob) {
   EXPECT_STREQ(Corrupt([](TinyPlan& t) { t.luts[1].output = kPad; }).message,
                "plan: op output is not an arena tensor");
