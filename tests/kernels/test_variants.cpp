@@ -1010,7 +1010,9 @@ TEST_P(Variant, Conv2dRunsInExactlyItsScratchBytesAndNamesTheOpWhenShort) {
         {"Conv2dPacked", Conv2dPackedScratchBytes(filter, output, ActivationType::kInt8, ActiveKernelVariant()),
          &pf.packed}};
     for (const Path& path : paths) {
-      if (ActiveKernelVariant() == KernelVariant::kScalar) EXPECT_EQ(path.bytes, 0) << path.name;
+      if (ActiveKernelVariant() == KernelVariant::kScalar) {
+        EXPECT_EQ(path.bytes, 0) << path.name;
+      }
       Scratch exact(path.bytes);
       for (const ParallelFor* p : {static_cast<const ParallelFor*>(nullptr), &parallel}) {
         const Status s = CallConvWith(c, got, {path.bytes > 0 ? exact.data : nullptr, path.bytes, p}, path.packed);
