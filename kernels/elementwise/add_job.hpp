@@ -16,7 +16,7 @@ struct AddJob {
   int64_t count = 0;
 };
 
-// kernels/x86/add_avx512.cpp (-mavx512f/bw/vl/dq): bit-exact with ref::Add<int8_t>.
+// add_s8_avx512.cpp (-mavx512f/bw/vl/dq): bit-exact with ref::Add<int8_t>.
 void AddAvx512(const AddJob& job);
 
 // An int16 residual stream's ADD: input1 int16 (or int8), input2 int8, int16 output.

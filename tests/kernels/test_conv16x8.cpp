@@ -1,7 +1,7 @@
 // 16x8 (int16 activations, int8 weights): ref::Conv2d, ref::FullyConnected,
 // MaxPool2d and GlobalAveragePool on int16 tensors against a TFLite-formula
 // oracle with an int64 accumulator (tests/kernels/tflite_oracle.hpp), and
-// every kernel variant of kernels/dispatch.hpp against the reference, bit
+// every kernel variant of kernels/kernels.hpp against the reference, bit
 // for bit: random shapes, ResNet-18 geometries, int16 extremes (-32768,
 // 32767), fused residuals, saturation, the per-channel accumulator bound and
 // identical errors. Variants this build or CPU lacks are skipped.

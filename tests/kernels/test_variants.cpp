@@ -1,4 +1,4 @@
-// Every kernel variant of kernels/dispatch.hpp against the scalar reference
+// Every kernel variant of kernels/kernels.hpp against the scalar reference
 // kernels/ref, bit for bit: random shapes (channel counts off the vector
 // widths, padding edges, stride-2 partial windows), every ResNet-18 conv
 // geometry with fused ReLU and residual, requantization ties and saturation,
