@@ -17,7 +17,7 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 5;
+inline constexpr uint32_t kPlanVersion = 6;
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;
