@@ -3,15 +3,8 @@
 #include <concepts>
 #include <cstring>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/kernels.hpp"
 #include "kernels/quant.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/elementwise.hpp"
-#include "kernels/ref/fully_connected.hpp"
-#include "kernels/ref/layernorm.hpp"
-#include "kernels/ref/matmul.hpp"
-#include "kernels/ref/pool.hpp"
-#include "kernels/ref/softmax.hpp"
 #include "runtime/target.hpp"
 
 namespace sqhoi {
@@ -36,6 +29,13 @@ int32_t Rows(const TensorDesc& t) { return static_cast<int32_t>(t.shape.elements
 Shape Nhwc(const Shape& hwc) { return MakeShape(1, hwc[0], hwc[1], hwc[2]); }
 ref::ActivationRange Act(const ActRange& a) { return {a.min, a.max}; }
 
+// The kernels' context (this op's scratch, the parallel-for) and the
+// runtime's packed filters.
+struct OpContext {
+  kernels::KernelContext kernel;
+  const OpResources& resources;
+};
+
 // What every op's Run gets besides its params (one signature for every kind,
 // so RunOp can call Run for whichever kind an op has).
 struct RunArgs {
@@ -43,7 +43,7 @@ struct RunArgs {
   int32_t index;  // of the params in their kind's table
   uint8_t* arena;
   int32_t valid;  // present frames of the clip (attention masks)
-  const KernelContext& context;
+  const OpContext& context;
 };
 
 TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias) {
@@ -63,7 +63,7 @@ Status PackedWeights(const Plan& p, const uint8_t* arena, int16_t weights, int16
 }
 
 template <typename TIn, typename TOut>
-Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelContext& context) {
+Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const OpContext& context) {
   const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
@@ -90,10 +90,10 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const KernelConte
   if (Packed(p, c.weights)) {
     kernels::PackedConv2dFilter filter;
     SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
-    return kernels::Conv2dPacked(params, quant, input, filter, fused, output, context.parallel);
+    return kernels::Conv2dPacked(context.kernel, params, quant, input, filter, fused, output);
   }
-  return kernels::Conv2d(params, quant, input, {In8(p, arena, c.weights), w.shape}, Bias(p, arena, c.bias), fused,
-                         output, context.parallel);
+  return kernels::Conv2d(context.kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
+                         Bias(p, arena, c.bias), fused, output);
 }
 
 // int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).
@@ -101,7 +101,7 @@ Status Run(const ConvOp& c, const RunArgs& args) {
   const Plan& p = args.plan;
   uint8_t* arena = args.arena;
   const int32_t index = args.index;
-  const KernelContext& context = args.context;
+  const OpContext& context = args.context;
   const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
   if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
                          : RunConvAs<int16_t, int8_t>(p, index, arena, context);
@@ -121,9 +121,9 @@ Status Run(const MaxPoolOp& m, const RunArgs& args) {
   const Shape in = Nhwc(p.tensors[m.input].shape), out = Nhwc(p.tensors[m.output].shape);
   if (Wide(p, m.input)) {
     params.activation = ref::FullRange<int16_t>();
-    return kernels::MaxPool2d(params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
+    return kernels::MaxPool2d(args.context.kernel, params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
   }
-  return kernels::MaxPool2d(params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
+  return kernels::MaxPool2d(args.context.kernel, params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
 }
 
 Status Run(const AddOp& a, const RunArgs& args) {
@@ -133,16 +133,16 @@ Status Run(const AddOp& a, const RunArgs& args) {
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
   if (!Wide(p, a.output))
-    return kernels::Add(quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+    return kernels::Add(args.context.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
                         {Out8(p, arena, a.output), out.shape});
   // int16 residual stream (ValidatePlan allows exactly these input pairs).
   const TensorView<int16_t> o{Out16(p, arena, a.output), out.shape};
   if (Wide(p, a.input1) && Wide(p, a.input2))
-    return kernels::Add(quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
+    return kernels::Add(args.context.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
   if (Wide(p, a.input1))
-    return kernels::AddMixed(quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+    return kernels::AddMixed(args.context.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
                              {In8(p, arena, a.input2), out.shape}, o);
-  return kernels::AddMixed(quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+  return kernels::AddMixed(args.context.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
                            {In8(p, arena, a.input2), out.shape}, o);
 }
 
@@ -154,39 +154,42 @@ Status Run(const MeanRowsOp& m, const RunArgs& args) {
   const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
   const Shape out2 = MakeShape(1, Cols(in));
   if (Wide(p, m.input) && Wide(p, m.output))
-    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(args.context.kernel, quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
   if (Wide(p, m.input))
-    return kernels::GlobalAveragePool(quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
-  return kernels::GlobalAveragePool(quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(args.context.kernel, quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+  return kernels::GlobalAveragePool(args.context.kernel, quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
 Status Run(const LinearOp& l, const RunArgs& args) {
   const Plan& p = args.plan;
   uint8_t* arena = args.arena;
+  const OpContext& context = args.context;
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
   const Shape out2 = MakeShape(Rows(out), Cols(out));
   if (Wide(p, l.input)) {  // 16x8
     const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
     if (Wide(p, l.output))
-      return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                     {Out16(p, arena, l.output), out2});
-    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                   {Out8(p, arena, l.output), out2});
+      return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+                                     Bias(p, arena, l.bias), {Out16(p, arena, l.output), out2});
+    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+                                   Bias(p, arena, l.bias), {Out8(p, arena, l.output), out2});
   }
   const TensorView<const int8_t> x{In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
   if (Packed(p, l.weights)) {
     kernels::PackedConv2dFilter weights;
     SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, l.weights, l.bias, l.input, &weights));
     if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-      return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out16(p, arena, l.output), out2});
-    return kernels::FullyConnectedPacked({Act(l.act)}, quant, x, weights, {Out8(p, arena, l.output), out2});
+      return kernels::FullyConnectedPacked(context.kernel, {Act(l.act)}, quant, x, weights,
+                                           {Out16(p, arena, l.output), out2});
+    return kernels::FullyConnectedPacked(context.kernel, {Act(l.act)}, quant, x, weights,
+                                         {Out8(p, arena, l.output), out2});
   }
   if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-    return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                   {Out16(p, arena, l.output), out2});
-  return kernels::FullyConnected({Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape}, Bias(p, arena, l.bias),
-                                 {Out8(p, arena, l.output), out2});
+    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+                                   Bias(p, arena, l.bias), {Out16(p, arena, l.output), out2});
+  return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+                                 Bias(p, arena, l.bias), {Out8(p, arena, l.output), out2});
 }
 
 Status Run(const LayerNormOp& l, const RunArgs& args) {
@@ -199,13 +202,14 @@ Status Run(const LayerNormOp& l, const RunArgs& args) {
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
   if (Wide(p, l.input))
-    return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
-  return kernels::LayerNorm(params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+    return kernels::LayerNorm(args.context.kernel, params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(args.context.kernel, params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.
 template <typename Score, typename Prob>
-Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid) {
+Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, int32_t valid,
+                         const kernels::KernelContext& kc) {
   const TensorDesc &q = p.tensors[a.q], &k = p.tensors[a.k], &v = p.tensors[a.v], &out = p.tensors[a.output];
   const int32_t lq = Rows(q), lk = Rows(k), d = Cols(q), dh = d / a.heads;
   uint8_t* scratch = ArenaBytes(p, arena, a.scratch);
@@ -221,12 +225,12 @@ Status RunAttentionHeads(const Plan& p, const AttentionOp& a, uint8_t* arena, in
     const ref::MatrixSlices<const int8_t> qh{In8(p, arena, a.q) + h * dh, q.shape.elements() - h * dh, d, 0, q.q.zero_point};
     const ref::MatrixSlices<const int8_t> kh{In8(p, arena, a.k) + h * dh, k.shape.elements() - h * dh, d, 0, k.q.zero_point};
     const ref::MatrixSlices<Score> sc{scores, scores_count, lk, 0, a.score_zero_point};
-    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>({1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
-    SQHOI_RETURN_IF_ERROR(kernels::Softmax(softmax, mask, {1, lq, lk}, scores, probs));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulABt<int8_t, Score>(kc, {1, lq, lk, dh}, {a.score_scale, ref::FullRange<Score>()}, qh, kh, sc)));
+    SQHOI_RETURN_IF_ERROR(kernels::Softmax(kc, softmax, mask, {1, lq, lk}, scores, probs));
     const ref::MatrixSlices<const Prob> ph{probs, scores_count, lk, 0, 0};
     const ref::MatrixSlices<const int8_t> vh{In8(p, arena, a.v) + h * dh, v.shape.elements() - h * dh, d, 0, v.q.zero_point};
     const ref::MatrixSlices<int8_t> oh{Out8(p, arena, a.output) + h * dh, out.shape.elements() - h * dh, d, 0, out.q.zero_point};
-    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>({1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
+    SQHOI_RETURN_IF_ERROR((kernels::MatMulAB<Prob, int8_t>(kc, {1, lq, dh, lk}, {a.output_scale, {}}, ph, vh, oh)));
   }
   return Status::Ok();
 }
@@ -237,11 +241,11 @@ Status Run(const AttentionOp& a, const RunArgs& args) {
   const int32_t valid = args.valid;
   const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
   if (wide_scores) {
-    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid)
-                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid);
+    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid, args.context.kernel)
+                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid, args.context.kernel);
   }
-  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid)
-                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid);
+  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid, args.context.kernel)
+                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid, args.context.kernel);
 }
 
 // Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
@@ -309,7 +313,11 @@ int16_t OpOutput(const Plan& p, const Op& op) {
   });
 }
 
-Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const KernelContext& context) {
+Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const OpResources& resources) {
+  OpContext context{{}, resources};
+  if (op.scratch != kNoTensor)
+    context.kernel.scratch = ArenaBytes(p, arena, op.scratch), context.kernel.scratch_bytes = p.tensors[op.scratch].bytes;
+  context.kernel.parallel = resources.parallel;
   const RunArgs args{p, op.index, arena, valid, context};
   return VisitOp(p, op, Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown"),
                  [&](const auto& params) {
@@ -317,6 +325,45 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const K
                                  "every op kind of runtime/op_schema.hpp needs Status Run(const Params&, const RunArgs&)");
                    return Run(params, args);
                  });
+}
+
+int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v) {
+  using kernels::ActivationType;
+  const auto type = [&](int16_t t) { return Wide(p, t) ? ActivationType::kInt16 : ActivationType::kInt8; };
+  switch (op.kind) {
+    case OpKind::kConv: {
+      const ConvOp& c = p.convs[op.index];
+      return kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
+                                               type(c.input), v);  // packed or not: the max
+    }
+    case OpKind::kLinear: {
+      const LinearOp& l = p.linears[op.index];
+      const TensorDesc& in = p.tensors[l.input];
+      const Shape& w = p.tensors[l.weights].shape;
+      // An int16 head runs packed only from packed weights (an x86-avx512vnni package).
+      if (Wide(p, l.input) || (Wide(p, l.output) && !Packed(p, l.weights)))
+        return kernels::FullyConnectedScratchBytes(w, type(l.input), v);
+      return kernels::FullyConnectedPackedScratchBytes(MakeShape(Rows(in), Cols(in)), w, v);  // or unpacked
+    }
+    case OpKind::kAttention: {  // per head: scores = q k^T, softmax, probs v
+      const AttentionOp& a = p.attentions[op.index];
+      const int32_t lq = Rows(p.tensors[a.q]), lk = Rows(p.tensors[a.k]), dh = Cols(p.tensors[a.q]) / a.heads;
+      const int64_t scores = kernels::MatMulABtScratchBytes({1, lq, lk, dh}, v);
+      const int64_t softmax = kernels::SoftmaxScratchBytes({1, lq, lk}, v);
+      const int64_t out = kernels::MatMulABScratchBytes({1, lq, dh, lk}, v);
+      return scores > softmax ? (scores > out ? scores : out) : (softmax > out ? softmax : out);
+    }
+    case OpKind::kLayerNorm: {
+      const TensorDesc& in = p.tensors[p.layer_norms[op.index].input];
+      return kernels::LayerNormScratchBytes({Rows(in), Cols(in)}, v);
+    }
+    case OpKind::kAdd: return kernels::AddScratchBytes(v);
+    case OpKind::kMaxPool:
+    case OpKind::kMeanRows: return kernels::PoolScratchBytes(v);
+    case OpKind::kConcat:
+    case OpKind::kLut: return 0;  // reference only, in the op runner
+  }
+  return 0;
 }
 
 }  // namespace sqhoi

@@ -70,10 +70,14 @@ enum class FieldRole : uint8_t {
   X(kParam, WeightLayout, layout, WeightLayout::kPlain) /* conv / linear weights only may be packed */
 
 // One step of a plan: the kernel kind and the index into that kind's table.
-#define SQHOI_FIELDS_Op(X)                      \
-  X(kParam, OpKind, kind, OpKind::kConv)        \
-  X(kParam, int32_t, index, 0)                  \
-  X(kName, int32_t, name, 0) /* e.g. "backbone.layer1.0.conv1" */
+// `scratch` (plan v6): a uint8 arena tensor, 64-byte aligned, live at this
+// step only, holding the kernels' working buffers (the KernelContext
+// scratch, OpScratchBytes in runtime/op_runner.hpp); kNoTensor: none needed.
+#define SQHOI_FIELDS_Op(X)                                       \
+  X(kParam, OpKind, kind, OpKind::kConv)                         \
+  X(kParam, int32_t, index, 0)                                   \
+  X(kName, int32_t, name, 0) /* e.g. "backbone.layer1.0.conv1" */ \
+  X(kScratch, int16_t, scratch, kNoTensor)
 
 // Fused activation as the int8 clamp range of the output (ReLU: [zp, 127]).
 #define SQHOI_FIELDS_ActRange(X) \
@@ -92,7 +96,7 @@ enum class FieldRole : uint8_t {
 // out = (in + 2 pad - kernel) / stride + 1. Weights int8 symmetric per output
 // channel (zero point 0); bias int32 [Cout] at s_in*s_w[c]; per-channel
 // Requantizer[Cout] in the blob at `requant_offset`. bias may be kNoTensor
-// (zero). Runs kernels/ref/conv2d.hpp.
+// (zero). Runs kernels/conv2d/conv2d_ref.hpp.
 // With `residual` (a fused residual block, plan v4): the conv result is
 // requantized to `conv_zero_point` (the unfused conv output's scale), clamped
 // to [-128, 127], then out = TFLite int8 ADD(conv result, residual) as AddOp
@@ -149,7 +153,7 @@ enum class FieldRole : uint8_t {
   X(kParam, ActRange, act, {})
 
 // Mean over rows: input [rows, cols] (an image [H, W, C] is rows = H*W) ->
-// output [cols]. kernels/ref/pool.hpp GlobalAveragePool: acc = sum(q - zp_in),
+// output [cols]. kernels/pool/pool_ref.hpp GlobalAveragePool: acc = sum(q - zp_in),
 // acc = Requant(acc) with `scale` = s_in / s_out, rounded division by rows.
 #define SQHOI_FIELDS_MeanRowsOp(X)      \
   X(kRead, int16_t, input, kNoTensor)   \
@@ -168,10 +172,10 @@ enum class FieldRole : uint8_t {
   X(kBlobOffset, int64_t, requant_offset, 0)    \
   X(kParam, ActRange, act, {})
 
-// LayerNorm over the last axis of [rows, cols], kernels/ref/layernorm.hpp
+// LayerNorm over the last axis of [rows, cols], kernels/layernorm/layernorm_ref.hpp
 // (integer statistics, integer inverse sqrt); input int8 or int16 (a residual
 // stream), output int8. Parameters from
-// kernels/ref/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
+// kernels/layernorm/layernorm_params.hpp MakeLayerNormParams: Requantizer[cols]
 // channel_scale and int32[cols] channel_bias in the blob (gamma, beta and
 // the output quantization folded in), eps_term = round(cols^2 eps / s_in^2).
 // `gamma` / `beta` optionally name those blob entries as tensors (int32
@@ -217,7 +221,7 @@ enum class FieldRole : uint8_t {
 // (concatenating rows of [L_i, d] or elements of vectors); the used inputs
 // come first, the rest are kNoTensor. Output int8 with int8 inputs, or int16
 // (the start of a residual stream) with int8 or int16 inputs. Each input is
-// mapped to the output scale by its Requantizer (s_in / s_out, kernels/ref
+// mapped to the output scale by its Requantizer (s_in / s_out, kernels/<op>/<op>_ref
 // Requantize) unless its dtype and quant params equal the output's (then it
 // is copied).
 #define SQHOI_FIELDS_ConcatOp(X)                                                   \

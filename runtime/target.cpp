@@ -1,5 +1,7 @@
 #include "runtime/target.hpp"
 
+#include "kernels/conv2d/conv2d.hpp"
+
 namespace sqhoi {
 
 kernels::KernelVariant LayoutVariant(WeightLayout layout) {

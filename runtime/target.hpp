@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "kernels/dispatch.hpp"
+#include "kernels/variant.hpp"
 #include "runtime/plan.hpp"
 
 namespace sqhoi {

@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
-#include "kernels/dispatch.hpp"
-#include "kernels/ref/conv2d.hpp"
-#include "kernels/ref/fully_connected.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/conv2d/conv2d_ref.hpp"
+#include "kernels/fully_connected/fully_connected_ref.hpp"
 #include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::kernels {
@@ -99,7 +99,7 @@ TEST_P(PackedInPlace, ConvRunsItsLayoutWhateverTheActiveVariantOrRefuses) {
   ASSERT_TRUE(ref::Conv2d(params, quant, {input.data(), MakeShape(1, h, w, cin)}, {filter.data(), shape},
                           {bias.data(), MakeShape(cout)}, nullptr, {want.data(), out_shape})
                   .ok());
-  const Status s = Conv2dPacked(params, quant, {input.data(), MakeShape(1, h, w, cin)}, view,
+  const Status s = Conv2dPacked(testing_util::TestContext(), params, quant, {input.data(), MakeShape(1, h, w, cin)}, view,
                                 static_cast<const ref::Conv2dResidual*>(nullptr), {got.data(), out_shape});
   if (!CpuRunsVnni()) {
     EXPECT_EQ(s.code, StatusCode::kUnsupported);
@@ -132,7 +132,7 @@ TEST_P(PackedInPlace, FullyConnectedInt8AndInt16OutputsMatchTheReference) {
     const ref::FullyConnectedQuant quant{zp_in, 3, requant.data()};
     std::vector<int8_t> want(static_cast<size_t>(m) * n), got(want.size());
     ASSERT_TRUE(ref::FullyConnected({ref::FullRange<int8_t>()}, quant, x, w, b, {want.data(), MakeShape(m, n)}).ok());
-    const Status s = FullyConnectedPacked({ref::FullRange<int8_t>()}, quant, x, view, {got.data(), MakeShape(m, n)});
+    const Status s = FullyConnectedPacked(testing_util::TestContext(), {ref::FullRange<int8_t>()}, quant, x, view, {got.data(), MakeShape(m, n)});
     if (CpuRunsVnni()) {
       ASSERT_TRUE(s.ok()) << s.message;
       EXPECT_EQ(got, want);
@@ -144,7 +144,7 @@ TEST_P(PackedInPlace, FullyConnectedInt8AndInt16OutputsMatchTheReference) {
     const ref::FullyConnectedQuant quant{zp_in, 0, requant.data()};
     std::vector<int16_t> want(static_cast<size_t>(m) * n), got(want.size());
     ASSERT_TRUE(ref::FullyConnected({ref::FullRange<int16_t>()}, quant, x, w, b, {want.data(), MakeShape(m, n)}).ok());
-    const Status s = FullyConnectedPacked({ref::FullRange<int16_t>()}, quant, x, view, {got.data(), MakeShape(m, n)});
+    const Status s = FullyConnectedPacked(testing_util::TestContext(), {ref::FullRange<int16_t>()}, quant, x, view, {got.data(), MakeShape(m, n)});
     if (CpuRunsVnni()) {
       ASSERT_TRUE(s.ok()) << s.message;
       EXPECT_EQ(got, want);
