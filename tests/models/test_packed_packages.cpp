@@ -74,8 +74,14 @@ TEST(SQHOI_PACKED_SUITE, PackedWeightsReplaceThePlainOnes) {
   int64_t plain_of_packed = 0, packed_bytes = 0;
   for (int16_t i = 0; i < a.tensors.size; ++i) {
     const TensorDesc &ta = a.tensors[i], &tb = b.tensors[i];
-    ASSERT_TRUE(ta.shape == tb.shape) << PlanName(a, ta.name);
     ASSERT_EQ(ta.layout, WeightLayout::kPlain);
+    ASSERT_EQ(ta.region, tb.region) << PlanName(a, ta.name);
+    // Arena tensors: an op's scratch may differ (a packed int16 head needs the packed microkernel's).
+    if (ta.region == Region::kArena) {
+      ASSERT_EQ(tb.layout, WeightLayout::kPlain);
+      continue;
+    }
+    ASSERT_TRUE(ta.shape == tb.shape) << PlanName(a, ta.name);
     const int16_t input = InputOfWeights(a, i);
     const bool int8_op = input != kNoTensor && a.tensors[input].dtype == DType::kInt8;
     if (!int8_op || ta.region != Region::kBlob) {
