@@ -64,9 +64,10 @@ enum class FieldRole : uint8_t {
   X(kParam, Region, region, Region::kArena)                                              \
   X(kParam, DType, dtype, DType::kInt8)                                                  \
   X(kParam, int64_t, offset, 0) /* bytes from the region base; multiple of dtype size */ \
-  X(kParam, int64_t, bytes, 0)  /* shape.elements() * DTypeBytes(dtype) */               \
+  X(kParam, int64_t, bytes, 0)  /* shape.elements() * DTypeBytes(dtype); a packed layout's own */ \
   X(kParam, Shape, shape, {})                                                            \
-  X(kParam, QuantParams, q, {}) /* per-tensor activation quantization (weights: the op) */
+  X(kParam, QuantParams, q, {}) /* per-tensor activation quantization (weights: the op) */ \
+  X(kParam, WeightLayout, layout, WeightLayout::kPlain) /* conv / linear weights only may be packed */
 
 // One step of a plan: the kernel kind and the index into that kind's table.
 // `scratch` (plan v6): a uint8 arena tensor, 64-byte aligned, live at this

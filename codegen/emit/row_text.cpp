@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "runtime/target.hpp"
+
 namespace sqhoi::codegen {
 
 std::string HexFloat(float v) {
@@ -52,6 +54,11 @@ std::string CppText(OpKind k) {
                               []<typename T>(KindTag<T>) { return OpTraits<T>::enumerator; });
   if (e == nullptr) throw std::runtime_error("emit: op kind unknown");
   return std::string("sqhoi::OpKind::") + e;
+}
+
+std::string CppText(WeightLayout layout) {
+  if (layout != WeightLayout::kPlain && layout != WeightLayout::kVnni16x4) throw std::runtime_error("emit: layout unknown");
+  return std::string("sqhoi::WeightLayout::") + WeightLayoutEnumerator(layout);
 }
 
 }  // namespace sqhoi::codegen

@@ -28,6 +28,7 @@ std::string CppText(DType t);
 std::string CppText(Region r);
 std::string CppText(MaskKind k);
 std::string CppText(OpKind k);
+std::string CppText(WeightLayout layout);
 template <typename T, size_t N>
 std::string CppText(const T (&values)[N]);
 template <SchemaRow T>

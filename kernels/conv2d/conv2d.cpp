@@ -221,7 +221,31 @@ void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const V
 
 int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter) {
   if (variant != KernelVariant::kAvx512Vnni || !ValidFilterShape(filter)) return 0;
+  if (FilterDepth(filter) > simd::kMaxDepth) return 0;  // deeper filters have no packed microkernel
   return VnniSize(filter).Bytes();
+}
+
+Status PackedConv2dFilterAt(KernelVariant variant, const Shape& filter, TensorView<const int32_t> bias,
+                            int32_t input_zero_point, const void* packed, int64_t bytes, PackedConv2dFilter* out) {
+  if (out == nullptr) return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: null output");
+  const int64_t need = PackedConv2dFilterBytes(variant, filter);
+  if (need == 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: the variant has no packed layout for this shape");
+  if (bytes != need)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: bytes != PackedConv2dFilterBytes", need, bytes);
+  if (packed == nullptr || reinterpret_cast<uintptr_t>(packed) % 64 != 0)
+    return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: packed bytes null or not 64-byte aligned");
+  const int8_t* weights = static_cast<const int8_t*>(packed);
+  *out = PackedConv2dFilter{variant, {nullptr, filter}, bias, input_zero_point, weights,
+                            reinterpret_cast<const int32_t*>(weights + VnniSize(filter).WeightBytes())};
+  return Status::Ok();
+}
+
+// The layout fixes the variant: VNNI is detection's first choice, so the
+// cached best variant says whether this CPU has it (no cpuid per call).
+bool PackedConv2dFilterRunsHere(const PackedConv2dFilter& filter) {
+  return filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
+         BestKernelVariant() == KernelVariant::kAvx512Vnni && FilterDepth(filter.filter.shape) <= simd::kMaxDepth;
 }
 
 Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
@@ -274,8 +298,9 @@ int64_t PackedTaskScratchBytes(const Shape& filter, int64_t pixels) {
 }
 
 // The VNNI packed microkernel for an int8 input (int8 or int16 output: the 16x8
-// stem); int16 inputs have no packed layout yet and run the unpacked variants
-// on the original filter, as does any other variant.
+// stem) wherever the CPU has VNNI, whatever variant is active; int16 inputs
+// have no packed layout yet and run the unpacked variants on the original
+// filter, as does a CPU without VNNI (no original filter: kUnsupported).
 template <typename TIn, typename TOut>
 Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
                       TensorView<const TIn> input, const PackedConv2dFilter& filter,
@@ -285,9 +310,10 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
                          filter.input_zero_point, quant.input_zero_point);
 #if defined(SQHOI_X86_KERNELS)
   if constexpr (sizeof(TIn) == 1) {
-    if (filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
-        ActiveKernelVariant() == filter.variant && FilterDepth(filter.filter.shape) <= simd::kMaxDepth) {
-      SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter.filter, filter.bias, residual, output));
+    if (PackedConv2dFilterRunsHere(filter)) {
+      // An int8 input's validation reads the filter's shape and only its data pointer's nullness.
+      const TensorView<const int8_t> shape_only{filter.weights, filter.filter.shape};
+      SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, shape_only, filter.bias, residual, output));
       simd::PackedConvJob job;
       job.conv = MakeConvJob(params, quant, input, filter.filter, filter.bias, residual, output);
       job.weights = filter.weights;
@@ -302,6 +328,9 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
     }
   }
 #endif
+  if (filter.filter.data == nullptr)
+    return Status::Error(StatusCode::kUnsupported,
+                         "conv2d packed: this CPU cannot run the packed layout and there is no original filter");
   return kernels::Conv2d(context, params, quant, input, filter.filter, filter.bias, residual, output);
 }
 

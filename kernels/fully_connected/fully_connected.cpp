@@ -78,9 +78,12 @@ int64_t FullyConnectedPackedScratchBytes(const Shape& input, const Shape& weight
   return packed > unpacked ? packed : unpacked;
 }
 
-Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedParams& params,
-                            const FullyConnectedQuant& quant, TensorView<const int8_t> input,
-                            const PackedConv2dFilter& weights, TensorView<int8_t> output) {
+namespace {
+
+template <typename TOut>
+Status FullyConnectedPackedOn(const KernelContext& context, const FullyConnectedParams& params,
+                              const FullyConnectedQuant& quant, TensorView<const int8_t> input,
+                              const PackedConv2dFilter& weights, TensorView<TOut> output) {
   const Shape& f = weights.filter.shape;
   if (f.rank != 4 || f[1] != 1 || f[2] != 1)
     return Status::Error(StatusCode::kInvalidArgument, "fully connected packed: weights must be packed as [N][1][1][K]",
@@ -91,9 +94,10 @@ Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedPa
                          quant.input_zero_point);
   const TensorView<const int8_t> weights2d{weights.filter.data, MakeShape(f[0], f[3])};
 #if defined(SQHOI_X86_KERNELS)
-  if (weights.weights != nullptr && weights.variant == KernelVariant::kAvx512Vnni &&
-      ActiveKernelVariant() == weights.variant && f[3] <= simd::kMaxDepth) {
-    SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights2d, weights.bias, output));
+  if (PackedConv2dFilterRunsHere(weights)) {
+    // Validation reads the weights' shape and only their data pointer's nullness.
+    const TensorView<const int8_t> shape_only{weights.weights, weights2d.shape};
+    SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, shape_only, weights.bias, output));
     SQHOI_RETURN_IF_ERROR(CheckScratch(context, simd::PackedConvScratch(f[3], f[3], f[0], input.shape[0]).bytes,
                                        "fully connected packed: scratch smaller than FullyConnectedPackedScratchBytes"));
     simd::PackedConvJob job;  // a 1x1 convolution over a [1][1][M][K] input
@@ -104,14 +108,33 @@ Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedPa
     job.conv.input_zero_point = quant.input_zero_point, job.conv.output_zero_point = quant.output_zero_point;
     job.conv.requant = &quant.output_requant[0].multiplier;
     job.conv.min = params.activation.min, job.conv.max = params.activation.max;
-    job.conv.output = output.data;
+    if constexpr (sizeof(TOut) == 1)
+      job.conv.output = output.data;
+    else
+      job.conv.output16 = output.data;  // an int16 head
     job.weights = weights.weights;
     job.bias_corr = weights.bias_corr;
     simd::Conv2dAvx512VnniPacked(job, 0, input.shape[0], static_cast<uint8_t*>(context.scratch));
     return Status::Ok();
   }
 #endif
+  if (weights.filter.data == nullptr)
+    return Status::Error(StatusCode::kUnsupported,
+                         "fully connected packed: this CPU cannot run the packed layout and there are no original weights");
   return kernels::FullyConnected(context, params, quant, input, weights2d, weights.bias, output);
+}
+
+}  // namespace
+
+Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedParams& params,
+                            const FullyConnectedQuant& quant, TensorView<const int8_t> input,
+                            const PackedConv2dFilter& weights, TensorView<int8_t> output) {
+  return FullyConnectedPackedOn(context, params, quant, input, weights, output);
+}
+Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedParams& params,
+                            const FullyConnectedQuant& quant, TensorView<const int8_t> input,
+                            const PackedConv2dFilter& weights, TensorView<int16_t> output) {
+  return FullyConnectedPackedOn(context, params, quant, input, weights, output);
 }
 
 }  // namespace sqhoi::kernels

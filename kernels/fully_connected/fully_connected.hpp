@@ -43,10 +43,14 @@ int64_t FullyConnectedPackedScratchBytes(const Shape& input, const Shape& weight
 
 // FullyConnected over weights [N][K] packed as a [N][1][1][K] conv filter
 // (PackConv2dFilter with quant.input_zero_point): the packed microkernel
-// over the M input rows when weights.variant is active, else FullyConnected
-// on the original weights; bit-identical to ref::FullyConnected either way.
+// over the M input rows wherever this CPU runs weights.variant, else
+// FullyConnected on the original weights (none: kUnsupported); bit-identical
+// to ref::FullyConnected either way. int8 or int16 output.
 Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedParams& params,
                             const FullyConnectedQuant& quant, TensorView<const int8_t> input,
                             const PackedConv2dFilter& weights, TensorView<int8_t> output);
+Status FullyConnectedPacked(const KernelContext& context, const FullyConnectedParams& params,
+                            const FullyConnectedQuant& quant, TensorView<const int8_t> input,
+                            const PackedConv2dFilter& weights, TensorView<int16_t> output);
 
 }  // namespace sqhoi::kernels
