@@ -2,7 +2,7 @@
 #                 [NAME <package name>] [CALIBRATION <dir|video|synthetic:N[:SEED]>]
 #                 [OBSERVER minmax|percentile|mse] [INT16_STREAMS none|all|<module,...>]
 #                 [INT16_LINEARS none|<linear output,...>] [SPLIT_TOKEN_ROWS] [INT16_BACKBONE]
-#                 [SIM_CLIPS <n>] [CODEGEN_TARGET <target>] [DEPENDS <file or target>...])
+#                 [SIM_CLIPS <n>] [CODEGEN_TARGET <target>] [THREADS <n>] [DEPENDS <file or target>...])
 # Runs sqhoi-codegen at build time into ${CMAKE_CURRENT_BINARY_DIR}/<lib>/ and
 # defines the static library <lib> (the plan + the .incbin weights blob) with
 # <name>_model.hpp on its include path. The package is regenerated when the
@@ -14,10 +14,11 @@
 # INT16_BACKBONE its --int16-backbone, CODEGEN_TARGET (default portable) its
 # --target: portable, x86-avx512vnni, x86-avx2 or aarch64-dotprod
 # (docs/codegen.md; TARGET names the library). The library's
-# SQHOI_PACKAGE_TARGET property holds the codegen target.
+# SQHOI_PACKAGE_TARGET property holds the codegen target. THREADS (default 1)
+# is --threads: the parallel conv tasks the arena's scratch is planned for.
 # Cross builds without the desktop side: set SQHOI_CODEGEN_EXECUTABLE to a host build.
 function(sqhoi_add_model)
-  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS;CODEGEN_TARGET" "DEPENDS" ${ARGN})
+  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS;CODEGEN_TARGET;THREADS" "DEPENDS" ${ARGN})
   foreach(required TARGET CHECKPOINT CONFIG)
     if(NOT M_${required})
       message(FATAL_ERROR "sqhoi_add_model: ${required} is required")
@@ -40,6 +41,9 @@ function(sqhoi_add_model)
   endif()
   if(NOT M_INT16_LINEARS)
     set(M_INT16_LINEARS none)
+  endif()
+  if(NOT M_THREADS)
+    set(M_THREADS 1)
   endif()
   if(NOT M_CODEGEN_TARGET)
     set(M_CODEGEN_TARGET portable)
@@ -73,7 +77,7 @@ function(sqhoi_add_model)
     COMMAND ${codegen} --checkpoint ${M_CHECKPOINT} --config ${M_CONFIG} --calibration ${M_CALIBRATION}
             --name ${M_NAME} --out ${out} --observer ${M_OBSERVER}
             --int16-streams ${M_INT16_STREAMS} --int16-linears ${M_INT16_LINEARS} ${split_flag} --sim-clips ${M_SIM_CLIPS}
-            --target ${M_CODEGEN_TARGET} --quiet
+            --target ${M_CODEGEN_TARGET} --threads ${M_THREADS} --quiet
     DEPENDS ${codegen_dep} ${M_CHECKPOINT} ${M_CONFIG} ${calibration_deps} ${M_DEPENDS}
     COMMENT "sqhoi-codegen: model package '${M_NAME}' (${M_CODEGEN_TARGET})"
     VERBATIM)

@@ -18,9 +18,11 @@ else()
 endif()
 option(SQHOI_VNNI_PACKAGES "Also build x86-avx512vnni packages (NAME_vnni) of edge, edge_trained_16x8 and paper"
        ${packed_default})
+# The _vnni packages are sqhoi-bench's: their conv scratch is planned for 2
+# threads (sqhoi-bench --threads 2); the portable ones for 1 (smallest arena).
 set(vnni_target)
 if(SQHOI_VNNI_PACKAGES)
-  set(vnni_target CODEGEN_TARGET x86-avx512vnni)
+  set(vnni_target CODEGEN_TARGET x86-avx512vnni THREADS 2)
 endif()
 
 set(SQHOI_CALIBRATION "synthetic:8" CACHE STRING "Calibration clips of the built packages")

@@ -327,14 +327,16 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const O
                  });
 }
 
-int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v) {
+int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v, int32_t tasks) {
   using kernels::ActivationType;
   const auto type = [&](int16_t t) { return Wide(p, t) ? ActivationType::kInt16 : ActivationType::kInt8; };
   switch (op.kind) {
     case OpKind::kConv: {
       const ConvOp& c = p.convs[op.index];
-      return kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
-                                               type(c.input), v);  // packed or not: the max
+      const int64_t one = kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
+                                                            type(c.input), v);  // packed or not: the max
+      // A task's slice never exceeds the whole range's (the kernels round each slice up).
+      return tasks > 1 && one > 0 ? int64_t{tasks} * kernels::RoundUpScratch(one) : one;
     }
     case OpKind::kLinear: {
       const LinearOp& l = p.linears[op.index];

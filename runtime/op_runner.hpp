@@ -36,8 +36,11 @@ Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, cons
 // Bytes of scratch the kernels of `op` need on `variant` (0: none): the
 // kernels' *ScratchBytes twins for the op's shapes and types, covering the
 // packed and unpacked paths. Pure arithmetic on any host; codegen plans
-// op.scratch as a uint8 arena tensor of at least this many bytes.
-int64_t OpScratchBytes(const Plan& plan, const Op& op, kernels::KernelVariant variant);
+// op.scratch as a uint8 arena tensor of at least this many bytes. A conv
+// splits its output pixels over the caller's ParallelFor into as many tasks
+// as scratch slices fit: `tasks` sizes its scratch for that many (one slice
+// each), every other op for one.
+int64_t OpScratchBytes(const Plan& plan, const Op& op, kernels::KernelVariant variant, int32_t tasks = 1);
 
 // The number of leading keys visible under `mask` with `valid` frames (every
 // mask kind is "keys < VisibleKeys", plus the window rule for kBlock).

@@ -69,7 +69,7 @@ int Run(int argc, char** argv) {
   std::string int16_streams = "none", int16_linears = "none", target = "portable";
   std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
   bool quiet = false, split_token_rows = false, int16_backbone = false;
-  int32_t sim_clips = 2;
+  int32_t sim_clips = 2, threads = 1;
   app.add_option("--checkpoint", checkpoint, "model.safetensors (F32, PyTorch state_dict names)")->required();
   app.add_option("--config", config_path, "config.json of the model")->required();
   app.add_option("--calibration", calibration,
@@ -100,6 +100,11 @@ int Run(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember(TargetNames()));
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();
+  app.add_option("--threads", threads,
+                 "conv scratch planned for this many parallel tasks (Runtime::set_parallel_for); more threads "
+                 "than this run as this many tasks; each extra task adds one conv scratch slice to the arena")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--sim-clips", sim_clips,
                  "calibration clips replayed through the int8 runtime for the per-tensor error report (0: none)")
       ->capture_default_str()
@@ -139,6 +144,7 @@ int Run(int argc, char** argv) {
   options.int16_linears = CommaList(int16_linears);
   options.int16_backbone = int16_backbone;
   options.target = ParseTarget(target);
+  options.threads = threads;
   const Package package = Lower(graph, obs, options);
   CheckPlan(package);
 
@@ -165,6 +171,7 @@ int Run(int argc, char** argv) {
   extras.int16_linears = int16_linears;
   extras.split_token_rows = split_token_rows;
   extras.int16_backbone = int16_backbone;
+  extras.threads = threads;
   extras.calibration = source->Describe();
   extras.calibration_frames = stats.frames;
   WritePackage(package, extras, out);

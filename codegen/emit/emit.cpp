@@ -211,6 +211,7 @@ nlohmann::ordered_json ReportJson(const Package& p, const ReportExtras& x) {
   j["int16_linears"] = x.int16_linears;
   j["split_token_rows"] = x.split_token_rows;
   j["int16_backbone"] = x.int16_backbone;
+  j["threads"] = x.threads;
   j["calibration"] = x.calibration;
   j["calibration_frames"] = x.calibration_frames;
   j["arena_bytes"] = p.arena_bytes;
@@ -267,6 +268,7 @@ std::string ReportMarkdown(const Package& p, const ReportExtras& x) {
     << "| int16 linear outputs | " << x.int16_linears << " |\n"
     << "| split token rows | " << (x.split_token_rows ? "yes" : "no") << " |\n"
     << "| 16x8 backbone (int16 activations) | " << (x.int16_backbone ? "yes" : "no") << " |\n"
+    << "| conv scratch planned for threads | " << x.threads << " |\n"
     << "| calibration | " << x.calibration << " (" << x.calibration_frames << " frames) |\n"
     << "| arena bytes (ring included) | " << p.arena_bytes << " |\n"
     << "| lower bound (peak live bytes) | " << p.memory.lower_bound << " |\n";

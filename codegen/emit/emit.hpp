@@ -26,6 +26,7 @@ struct ReportExtras {
   std::string int16_linears;  // comma list of linear outputs that are int16, or "none"
   bool split_token_rows = false;
   bool int16_backbone = false;
+  int32_t threads = 1;  // parallel conv tasks the scratch is planned for
   std::string calibration;  // description of the calibration source
   int64_t calibration_frames = 0;
   std::map<std::string, TensorError> errors;  // by tensor name (may be empty)

@@ -714,7 +714,7 @@ class Lowerer {
         for (const sqhoi::Op& op : *ops) {
           int64_t bytes = 0;
           for (int32_t v = 0; v < kernels::kKernelVariantCount; ++v)
-            bytes = std::max(bytes, OpScratchBytes(view, op, static_cast<kernels::KernelVariant>(v)));
+            bytes = std::max(bytes, OpScratchBytes(view, op, static_cast<kernels::KernelVariant>(v), opt_.threads));
           need.push_back(bytes);
         }
     }

@@ -58,6 +58,9 @@ struct LowerOptions {
   // int16 saturation costs more than the finer step gains (fake_quant_sim.py:
   // 31 dB features at 1.0x, 42 dB at 1.5x).
   float int16_backbone_headroom = 1.5f;
+  // Conv scratch is planned for this many parallel tasks (a ParallelFor of
+  // more threads runs as many tasks as fit); 1 keeps the arena smallest.
+  int32_t threads = 1;
   // The kernels the package is built for (runtime/target.hpp): every conv /
   // linear with an int8 input gets the target's weight layout (packed weights
   // replace the plain ones in the blob); portable keeps every weight plain.

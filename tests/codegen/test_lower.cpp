@@ -2,6 +2,7 @@
 // dataflow), conv1 carries the folded normalization, emission is deterministic.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -40,8 +41,10 @@ class LowerTest : public ::testing::Test {
     delete config_;
   }
   static Package LowerWith(ObserverKind kind, bool fuse_residuals = true, std::set<std::string> int16_streams = {},
-                           std::set<std::string> int16_linears = {}, bool int16_backbone = false) {
+                           std::set<std::string> int16_linears = {}, bool int16_backbone = false,
+                           int32_t threads = 1) {
     LowerOptions o;
+    o.threads = threads;
     o.int16_backbone = int16_backbone;
     o.int16_streams = std::move(int16_streams);
     o.int16_linears = std::move(int16_linears);
@@ -305,6 +308,78 @@ TEST_F(LowerTest, Int16StreamsAreBitIdenticalAcrossKernelVariants) {
   const OpOutputs scalar = ExpectSameBitsOnScalarAndBestVariant(p, *config_);
   ASSERT_TRUE(scalar.bytes.count("app_encoder.layers.0.residual1"));
   EXPECT_EQ(scalar.bytes.at("app_encoder.layers.0.residual1").size(), size_t{2} * config_->d_model * (config_->frames + 1));
+}
+
+// A serial ParallelFor that counts the kernel calls split into tasks.
+struct CountingParallelFor {
+  int32_t most_tasks = 0, splits = 0;
+  static void Run(void* ctx, int32_t tasks, void (*task)(void*, int32_t), void* arg) {
+    auto* self = static_cast<CountingParallelFor*>(ctx);
+    self->most_tasks = std::max(self->most_tasks, tasks);
+    ++self->splits;
+    for (int32_t i = 0; i < tasks; ++i) task(arg, i);
+  }
+};
+
+// LowerOptions::threads (--threads N) plans each conv's scratch for N tasks,
+// so a ParallelFor of 2 threads splits the convs in two (a package planned
+// for one task splits only where its scratch, the max over the variants,
+// happens to hold two of the active variant's slices). Same bits either way.
+// Other ops keep one task's scratch.
+TEST_F(LowerTest, ThreadsPlanConvScratchForThatManyTasks) {
+  const Package one = LowerWith(ObserverKind::kMinMax, true, {}, {}, false, 1);
+  const Package two = LowerWith(ObserverKind::kMinMax, true, {}, {}, false, 2);
+  ASSERT_EQ(one.frame_ops.size(), two.frame_ops.size());
+  int convs_with_scratch = 0;
+  for (size_t i = 0; i < one.frame_ops.size(); ++i) {
+    const sqhoi::Op &a = one.frame_ops[i], &b = two.frame_ops[i];
+    if (a.scratch == kNoTensor) {
+      EXPECT_EQ(b.scratch, kNoTensor);
+      continue;
+    }
+    const int64_t bytes1 = one.tensors[a.scratch].bytes, bytes2 = two.tensors[b.scratch].bytes;
+    if (a.kind == sqhoi::OpKind::kConv) {
+      EXPECT_EQ(bytes2, 2 * kernels::RoundUpScratch(bytes1)) << one.facts[a.scratch].name;
+      ++convs_with_scratch;
+    } else {
+      EXPECT_EQ(bytes2, bytes1) << one.facts[a.scratch].name;
+    }
+  }
+  if (kernels::BestKernelVariant() == kernels::KernelVariant::kScalar) GTEST_SKIP() << "the reference needs no scratch";
+  EXPECT_GT(convs_with_scratch, 0);
+  EXPECT_GE(two.arena_bytes, one.arena_bytes);
+
+  const Config& config = *config_;
+  const CalibrationClip clip = SyntheticClip(5, 0, config.frames, config.image_size);
+  const int32_t size = config.image_size;
+  const ImageView image{clip.frames.data(), size, size, int64_t{size} * 3};
+  std::vector<int8_t> features[2];
+  int32_t most_tasks[2] = {0, 0}, splits[2] = {0, 0};
+  const Package* packages[2] = {&one, &two};
+  for (int k = 0; k < 2; ++k) {
+    sqhoi::Plan plan = packages[k]->View();
+    const auto aligned = [](std::vector<uint8_t>& v) {
+      return reinterpret_cast<uint8_t*>((reinterpret_cast<uintptr_t>(v.data()) + 63) / 64 * 64);
+    };
+    const std::vector<uint8_t>& bytes = packages[k]->blob.bytes();
+    std::vector<uint8_t> blob(bytes.size() + 64), storage(static_cast<size_t>(plan.arena_bytes) + 64);
+    std::copy(bytes.begin(), bytes.end(), aligned(blob));
+    plan.blob = aligned(blob);
+    uint8_t* arena = aligned(storage);
+    Runtime rt;
+    const Status init = rt.Init(plan, arena, plan.arena_bytes);
+    ASSERT_TRUE(init.ok()) << init.message;
+    CountingParallelFor counter;
+    rt.set_parallel_for({CountingParallelFor::Run, &counter, 2});
+    features[k].resize(static_cast<size_t>(config.d_model));
+    ASSERT_TRUE(rt.run_frame(image, features[k].data()).ok());
+    most_tasks[k] = counter.most_tasks;
+    splits[k] = counter.splits;
+  }
+  EXPECT_EQ(most_tasks[1], 2);
+  EXPECT_GE(splits[1], splits[0]);
+  EXPECT_GT(splits[1], 0) << "a package planned for two tasks split no conv";
+  EXPECT_EQ(features[0], features[1]);
 }
 
 // --int16-backbone: every backbone activation after the int8 frame is int16
