@@ -29,13 +29,6 @@ int32_t Rows(const TensorDesc& t) { return static_cast<int32_t>(t.shape.elements
 Shape Nhwc(const Shape& hwc) { return MakeShape(1, hwc[0], hwc[1], hwc[2]); }
 ref::ActivationRange Act(const ActRange& a) { return {a.min, a.max}; }
 
-// The kernels' context (this op's scratch, the parallel-for) and the
-// runtime's packed filters.
-struct OpContext {
-  kernels::KernelContext kernel;
-  const OpResources& resources;
-};
-
 // What every op's Run gets besides its params (one signature for every kind,
 // so RunOp can call Run for whichever kind an op has).
 struct RunArgs {
@@ -43,7 +36,7 @@ struct RunArgs {
   int32_t index;  // of the params in their kind's table
   uint8_t* arena;
   int32_t valid;  // present frames of the clip (attention masks)
-  const OpContext& context;
+  const kernels::KernelContext& kernel;  // this op's scratch and the parallel-for
 };
 
 TensorView<const int32_t> Bias(const Plan& p, const uint8_t* arena, int16_t bias) {
@@ -63,7 +56,7 @@ Status PackedWeights(const Plan& p, const uint8_t* arena, int16_t weights, int16
 }
 
 template <typename TIn, typename TOut>
-Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const OpContext& context) {
+Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const kernels::KernelContext& kernel) {
   const ConvOp& c = p.convs[index];
   const TensorDesc &in = p.tensors[c.input], &out = p.tensors[c.output], &w = p.tensors[c.weights];
   ref::Conv2dParams params;
@@ -90,9 +83,9 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const OpContext& 
   if (Packed(p, c.weights)) {
     kernels::PackedConv2dFilter filter;
     SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
-    return kernels::Conv2dPacked(context.kernel, params, quant, input, filter, fused, output);
+    return kernels::Conv2dPacked(kernel, params, quant, input, filter, fused, output);
   }
-  return kernels::Conv2d(context.kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
+  return kernels::Conv2d(kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
                          Bias(p, arena, c.bias), fused, output);
 }
 
@@ -101,12 +94,12 @@ Status Run(const ConvOp& c, const RunArgs& args) {
   const Plan& p = args.plan;
   uint8_t* arena = args.arena;
   const int32_t index = args.index;
-  const OpContext& context = args.context;
+  const kernels::KernelContext& kernel = args.kernel;
   const bool in16 = Wide(p, c.input), out16 = Wide(p, c.output);
-  if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, context)
-                         : RunConvAs<int16_t, int8_t>(p, index, arena, context);
-  return out16 ? RunConvAs<int8_t, int16_t>(p, index, arena, context)
-               : RunConvAs<int8_t, int8_t>(p, index, arena, context);
+  if (in16) return out16 ? RunConvAs<int16_t, int16_t>(p, index, arena, kernel)
+                         : RunConvAs<int16_t, int8_t>(p, index, arena, kernel);
+  return out16 ? RunConvAs<int8_t, int16_t>(p, index, arena, kernel)
+               : RunConvAs<int8_t, int8_t>(p, index, arena, kernel);
 }
 
 Status Run(const MaxPoolOp& m, const RunArgs& args) {
@@ -121,9 +114,9 @@ Status Run(const MaxPoolOp& m, const RunArgs& args) {
   const Shape in = Nhwc(p.tensors[m.input].shape), out = Nhwc(p.tensors[m.output].shape);
   if (Wide(p, m.input)) {
     params.activation = ref::FullRange<int16_t>();
-    return kernels::MaxPool2d(args.context.kernel, params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
+    return kernels::MaxPool2d(args.kernel, params, {In16(p, arena, m.input), in}, {Out16(p, arena, m.output), out});
   }
-  return kernels::MaxPool2d(args.context.kernel, params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
+  return kernels::MaxPool2d(args.kernel, params, {In8(p, arena, m.input), in}, {Out8(p, arena, m.output), out});
 }
 
 Status Run(const AddOp& a, const RunArgs& args) {
@@ -133,16 +126,16 @@ Status Run(const AddOp& a, const RunArgs& args) {
   const ref::AddQuant quant{x.q.zero_point, y.q.zero_point, out.q.zero_point, a.left_shift,
                             a.input1_scale, a.input2_scale, a.output_scale};
   if (!Wide(p, a.output))
-    return kernels::Add(args.context.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
+    return kernels::Add(args.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape}, {In8(p, arena, a.input2), out.shape},
                         {Out8(p, arena, a.output), out.shape});
   // int16 residual stream (ValidatePlan allows exactly these input pairs).
   const TensorView<int16_t> o{Out16(p, arena, a.output), out.shape};
   if (Wide(p, a.input1) && Wide(p, a.input2))
-    return kernels::Add(args.context.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
+    return kernels::Add(args.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape}, {In16(p, arena, a.input2), out.shape}, o);
   if (Wide(p, a.input1))
-    return kernels::AddMixed(args.context.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
+    return kernels::AddMixed(args.kernel, quant, Act(a.act), {In16(p, arena, a.input1), out.shape},
                              {In8(p, arena, a.input2), out.shape}, o);
-  return kernels::AddMixed(args.context.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
+  return kernels::AddMixed(args.kernel, quant, Act(a.act), {In8(p, arena, a.input1), out.shape},
                            {In8(p, arena, a.input2), out.shape}, o);
 }
 
@@ -154,25 +147,25 @@ Status Run(const MeanRowsOp& m, const RunArgs& args) {
   const ref::MeanQuant quant{in.q.zero_point, out.q.zero_point, m.scale};
   const Shape out2 = MakeShape(1, Cols(in));
   if (Wide(p, m.input) && Wide(p, m.output))
-    return kernels::GlobalAveragePool(args.context.kernel, quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(args.kernel, quant, {In16(p, arena, m.input), in4}, {Out16(p, arena, m.output), out2});
   if (Wide(p, m.input))
-    return kernels::GlobalAveragePool(args.context.kernel, quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
-  return kernels::GlobalAveragePool(args.context.kernel, quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+    return kernels::GlobalAveragePool(args.kernel, quant, {In16(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
+  return kernels::GlobalAveragePool(args.kernel, quant, {In8(p, arena, m.input), in4}, {Out8(p, arena, m.output), out2});
 }
 
 Status Run(const LinearOp& l, const RunArgs& args) {
   const Plan& p = args.plan;
   uint8_t* arena = args.arena;
-  const OpContext& context = args.context;
+  const kernels::KernelContext& kernel = args.kernel;
   const TensorDesc &in = p.tensors[l.input], &out = p.tensors[l.output], &w = p.tensors[l.weights];
   const ref::FullyConnectedQuant quant{in.q.zero_point, out.q.zero_point, Blob<Requantizer>(p, l.requant_offset)};
   const Shape out2 = MakeShape(Rows(out), Cols(out));
   if (Wide(p, l.input)) {  // 16x8
     const TensorView<const int16_t> x{In16(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
     if (Wide(p, l.output))
-      return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+      return kernels::FullyConnected(kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
                                      Bias(p, arena, l.bias), {Out16(p, arena, l.output), out2});
-    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+    return kernels::FullyConnected(kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
                                    Bias(p, arena, l.bias), {Out8(p, arena, l.output), out2});
   }
   const TensorView<const int8_t> x{In8(p, arena, l.input), MakeShape(Rows(in), Cols(in))};
@@ -180,15 +173,15 @@ Status Run(const LinearOp& l, const RunArgs& args) {
     kernels::PackedConv2dFilter weights;
     SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, l.weights, l.bias, l.input, &weights));
     if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-      return kernels::FullyConnectedPacked(context.kernel, {Act(l.act)}, quant, x, weights,
+      return kernels::FullyConnectedPacked(kernel, {Act(l.act)}, quant, x, weights,
                                            {Out16(p, arena, l.output), out2});
-    return kernels::FullyConnectedPacked(context.kernel, {Act(l.act)}, quant, x, weights,
+    return kernels::FullyConnectedPacked(kernel, {Act(l.act)}, quant, x, weights,
                                          {Out8(p, arena, l.output), out2});
   }
   if (Wide(p, l.output))  // an int16 head (hand parameters, theta_raw)
-    return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+    return kernels::FullyConnected(kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
                                    Bias(p, arena, l.bias), {Out16(p, arena, l.output), out2});
-  return kernels::FullyConnected(context.kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
+  return kernels::FullyConnected(kernel, {Act(l.act)}, quant, x, {In8(p, arena, l.weights), w.shape},
                                  Bias(p, arena, l.bias), {Out8(p, arena, l.output), out2});
 }
 
@@ -202,8 +195,8 @@ Status Run(const LayerNormOp& l, const RunArgs& args) {
   params.channel_scale = Blob<Requantizer>(p, l.channel_scale_offset);
   params.channel_bias = Blob<int32_t>(p, l.channel_bias_offset);
   if (Wide(p, l.input))
-    return kernels::LayerNorm(args.context.kernel, params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
-  return kernels::LayerNorm(args.context.kernel, params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
+    return kernels::LayerNorm(args.kernel, params, {Rows(in), Cols(in)}, In16(p, arena, l.input), Out8(p, arena, l.output));
+  return kernels::LayerNorm(args.kernel, params, {Rows(in), Cols(in)}, In8(p, arena, l.input), Out8(p, arena, l.output));
 }
 
 // One head at a time so scratch is one [Lq, Lk] score and probability matrix.
@@ -241,11 +234,11 @@ Status Run(const AttentionOp& a, const RunArgs& args) {
   const int32_t valid = args.valid;
   const bool wide_scores = a.scores == DType::kInt16, wide_probs = a.probs == DType::kInt16;
   if (wide_scores) {
-    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid, args.context.kernel)
-                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid, args.context.kernel);
+    return wide_probs ? RunAttentionHeads<int16_t, int16_t>(p, a, arena, valid, args.kernel)
+                      : RunAttentionHeads<int16_t, uint8_t>(p, a, arena, valid, args.kernel);
   }
-  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid, args.context.kernel)
-                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid, args.context.kernel);
+  return wide_probs ? RunAttentionHeads<int8_t, int16_t>(p, a, arena, valid, args.kernel)
+                    : RunAttentionHeads<int8_t, uint8_t>(p, a, arena, valid, args.kernel);
 }
 
 // Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
@@ -314,11 +307,11 @@ int16_t OpOutput(const Plan& p, const Op& op) {
 }
 
 Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const OpResources& resources) {
-  OpContext context{{}, resources};
+  kernels::KernelContext kernel;
   if (op.scratch != kNoTensor)
-    context.kernel.scratch = ArenaBytes(p, arena, op.scratch), context.kernel.scratch_bytes = p.tensors[op.scratch].bytes;
-  context.kernel.parallel = resources.parallel;
-  const RunArgs args{p, op.index, arena, valid, context};
+    kernel.scratch = ArenaBytes(p, arena, op.scratch), kernel.scratch_bytes = p.tensors[op.scratch].bytes;
+  kernel.parallel = resources.parallel;
+  const RunArgs args{p, op.index, arena, valid, kernel};
   return VisitOp(p, op, Status::Error(StatusCode::kInvalidArgument, "dispatch: op kind unknown"),
                  [&](const auto& params) {
                    static_assert(requires { { Run(params, args) } -> std::same_as<Status>; },

@@ -60,10 +60,10 @@ Status Runtime::CheckImage(const ImageView& image) const {
 }
 
 Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
+  const OpResources resources{&parallel_};
   for (int32_t i = 0; i < ops.size; ++i) {
     if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
-    const OpResources context{&parallel_};
-    SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid, context));
+    SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid, resources));
     if (observer_.after_op != nullptr) observer_.after_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
   }
   return Status::Ok();
