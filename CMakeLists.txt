@@ -26,18 +26,40 @@ endif()
 option(SQHOI_TESTS "Build the test suites" ${SQHOI_TESTS_DEFAULT})
 option(SQHOI_FIRMWARE "Build the bare-metal firmware example (cross/firmware)" OFF)
 option(SQHOI_INSTALL "Generate install rules and the sqhoi CMake package" ${PROJECT_IS_TOP_LEVEL})
+# SQHOI_MODELS: build sqhoi's own model packages (models/) and the desktop tools
+# that link them (tools/). Off (the default as a subproject): the libraries and,
+# on a desktop host, sqhoi-codegen and sqhoi-synth only (the host tools a
+# firmware project needs).
+option(SQHOI_MODELS "Build sqhoi's model packages and the tools that link them" ${PROJECT_IS_TOP_LEVEL})
+if(SQHOI_TESTS AND NOT SQHOI_MODELS)
+  message(FATAL_ERROR "sqhoi: SQHOI_MODELS=OFF needs SQHOI_TESTS=OFF (the tests use the model packages)")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(sqhoi_flags)
+# sqhoi_add_model() and sqhoi_add_trained_model(), also for a project that adds
+# sqhoi with add_subdirectory (installed with the package for find_package).
+include(sqhoi_add_model)
+# The trained, shipped edge checkpoint, for sqhoi_add_trained_model in a project
+# that adds sqhoi with add_subdirectory (the installed sqhoiTools package sets it too).
+set(SQHOI_TRAINED_EDGE_DIR ${PROJECT_SOURCE_DIR}/models/trained/edge CACHE PATH
+    "The trained edge checkpoint directory (model.safetensors, config.json)")
 
 add_subdirectory(kernels)
 add_subdirectory(runtime)
 
+# This build defines the host tools (sqhoi-codegen, sqhoi-synth) that
+# sqhoi_add_model runs; models/ may use them before tools/ defines sqhoi-synth.
+set(SQHOI_BUILDS_HOST_TOOLS ${SQHOI_DESKTOP})
 if(SQHOI_DESKTOP)
   add_subdirectory(codegen)
-  add_subdirectory(models)
-  add_subdirectory(tools)
-elseif(SQHOI_CODEGEN_EXECUTABLE)
+  if(SQHOI_MODELS)
+    add_subdirectory(models)
+    add_subdirectory(tools)
+  else()
+    add_subdirectory(tools/synth)
+  endif()
+elseif(SQHOI_CODEGEN_EXECUTABLE AND SQHOI_MODELS)
   # Cross builds: a host-built sqhoi-codegen generates the model packages,
   # which then compile for the target (the cross presets point at build/release).
   if(EXISTS ${SQHOI_CODEGEN_EXECUTABLE})

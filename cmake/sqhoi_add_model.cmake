@@ -2,23 +2,72 @@
 #                 [NAME <package name>] [CALIBRATION <dir|video|synthetic:N[:SEED]>]
 #                 [OBSERVER minmax|percentile|mse] [INT16_STREAMS none|all|<module,...>]
 #                 [INT16_LINEARS none|<linear output,...>] [SPLIT_TOKEN_ROWS] [INT16_BACKBONE]
-#                 [SIM_CLIPS <n>] [CODEGEN_TARGET <target>] [THREADS <n>] [DEPENDS <file or target>...])
+#                 [SIM_CLIPS <n>] [CODEGEN_TARGET <target>] [THREADS <n>]
+#                 [MAX_ARENA_BYTES <n>] [MAX_FLASH_BYTES <n>] [DEPENDS <file or target>...])
 # Runs sqhoi-codegen at build time into ${CMAKE_CURRENT_BINARY_DIR}/<lib>/ and
 # defines the static library <lib> (the plan + the .incbin weights blob) with
-# <name>_model.hpp on its include path. The package is regenerated when the
-# checkpoint, config, calibration files or sqhoi-codegen change. SIM_CLIPS
-# (default 2) clips are replayed through the int8 runtime for the report's
-# per-tensor errors; 0 skips it (the paper backbone on scalar kernels is slow).
-# INT16_STREAMS and INT16_LINEARS (default none) are sqhoi-codegen's
-# --int16-streams and --int16-linears, SPLIT_TOKEN_ROWS its --split-token-rows,
-# INT16_BACKBONE its --int16-backbone, CODEGEN_TARGET (default portable) its
-# --target: portable, x86-avx512vnni, x86-avx2 or aarch64-dotprod
-# (docs/codegen.md; TARGET names the library). The library's
+# <name>_model.hpp on its include path, linked to sqhoi::runtime. The package is
+# regenerated when the checkpoint, config, calibration files or sqhoi-codegen
+# change. SIM_CLIPS (default 2) clips are replayed through the int8 runtime for
+# the report's per-tensor errors; 0 skips it (the paper backbone on scalar
+# kernels is slow). INT16_STREAMS and INT16_LINEARS (default none) are
+# sqhoi-codegen's --int16-streams and --int16-linears, SPLIT_TOKEN_ROWS its
+# --split-token-rows, INT16_BACKBONE its --int16-backbone, CODEGEN_TARGET
+# (default portable) its --target: portable, x86-avx512vnni, x86-avx2 or
+# aarch64-dotprod (docs/codegen.md; TARGET names the library). The library's
 # SQHOI_PACKAGE_TARGET property holds the codegen target. THREADS (default 1)
 # is --threads: the parallel conv tasks the arena's scratch is planned for.
-# Cross builds without the desktop side: set SQHOI_CODEGEN_EXECUTABLE to a host build.
+# MAX_ARENA_BYTES / MAX_FLASH_BYTES: the build fails, naming the numbers, when
+# the package's arena (kArenaBytes) or its flash (weights blob + the plan
+# object's code and tables, measured with the target's `size`) exceed them.
+#
+# Which sqhoi-codegen runs (it always runs on the build host), first found of:
+#   1. the sqhoi-codegen target of this build (a host build of sqhoi, or
+#      add_subdirectory(sqhoi) in a host project with SQHOI_DESKTOP on);
+#   2. the cache variable SQHOI_CODEGEN_EXECUTABLE (a host sqhoi-codegen);
+#   3. the imported sqhoi::codegen of the host tools package sqhoiTools
+#      (find_package(sqhoi) looks for it; -DsqhoiTools_DIR=<host prefix>/lib/cmake/sqhoiTools
+#      or the host prefix in CMAKE_PREFIX_PATH).
+# Otherwise sqhoi_add_model fails at configure time saying so. Including this
+# file again (find_package in several directories) only redefines the same things.
+
+set(SQHOI_CODEGEN_EXECUTABLE "" CACHE FILEPATH
+    "Host sqhoi-codegen for sqhoi_add_model (cross builds); empty: this build's target or the sqhoiTools package")
+set(SQHOI_SYNTH_EXECUTABLE "" CACHE FILEPATH
+    "Host sqhoi-synth for sqhoi_add_synth_calibration (cross builds); empty: this build's target or sqhoiTools")
+
+# _sqhoi_host_tool(<out command> <out dependency> <target> <imported> <cache var> <caller>)
+# SQHOI_BUILDS_HOST_TOOLS: set by sqhoi's own CMakeLists when this build defines
+# sqhoi-codegen and sqhoi-synth (maybe after the call: models/ precedes tools/).
+function(_sqhoi_host_tool out_cmd out_dep target imported var caller)
+  if(TARGET ${target} OR SQHOI_BUILDS_HOST_TOOLS)
+    set(${out_cmd} $<TARGET_FILE:${target}> PARENT_SCOPE)
+    set(${out_dep} ${target} PARENT_SCOPE)
+  elseif(${var})
+    if(NOT EXISTS "${${var}}" OR IS_DIRECTORY "${${var}}")
+      message(FATAL_ERROR "${caller}: ${var} is '${${var}}', which is not a file (a host build's "
+                          "bin/${target}, e.g. <host prefix>/bin/${target})")
+    endif()
+    set(${out_cmd} ${${var}} PARENT_SCOPE)
+    set(${out_dep} ${${var}} PARENT_SCOPE)
+  elseif(TARGET ${imported})
+    set(${out_cmd} $<TARGET_FILE:${imported}> PARENT_SCOPE)
+    set(${out_dep} $<TARGET_FILE:${imported}> PARENT_SCOPE)
+  else()
+    message(FATAL_ERROR "${caller}: no host ${target}. It runs on the build host, also in a cross build: "
+                        "install a host build of sqhoi (cmake --install <host build> --prefix <host prefix>) and "
+                        "pass -DsqhoiTools_DIR=<host prefix>/lib/cmake/sqhoiTools, or set ${var}="
+                        "<host prefix>/bin/${target}")
+  endif()
+endfunction()
+
 function(sqhoi_add_model)
-  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE" "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS;CODEGEN_TARGET;THREADS" "DEPENDS" ${ARGN})
+  cmake_parse_arguments(M "SPLIT_TOKEN_ROWS;INT16_BACKBONE"
+    "TARGET;NAME;CHECKPOINT;CONFIG;CALIBRATION;OBSERVER;INT16_STREAMS;INT16_LINEARS;SIM_CLIPS;CODEGEN_TARGET;THREADS;MAX_ARENA_BYTES;MAX_FLASH_BYTES"
+    "DEPENDS" ${ARGN})
+  if(M_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "sqhoi_add_model: unknown arguments: ${M_UNPARSED_ARGUMENTS}")
+  endif()
   foreach(required TARGET CHECKPOINT CONFIG)
     if(NOT M_${required})
       message(FATAL_ERROR "sqhoi_add_model: ${required} is required")
@@ -48,6 +97,11 @@ function(sqhoi_add_model)
   if(NOT M_CODEGEN_TARGET)
     set(M_CODEGEN_TARGET portable)
   endif()
+  foreach(budget MAX_ARENA_BYTES MAX_FLASH_BYTES)
+    if(DEFINED M_${budget} AND NOT M_${budget} MATCHES "^[0-9]+$")
+      message(FATAL_ERROR "sqhoi_add_model(${M_TARGET}): ${budget} '${M_${budget}}' is not a byte count")
+    endif()
+  endforeach()
   set(split_flag)
   if(M_SPLIT_TOKEN_ROWS)
     set(split_flag --split-token-rows)
@@ -55,15 +109,8 @@ function(sqhoi_add_model)
   if(M_INT16_BACKBONE)
     list(APPEND split_flag --int16-backbone)
   endif()
-  if(TARGET sqhoi-codegen)
-    set(codegen $<TARGET_FILE:sqhoi-codegen>)
-    set(codegen_dep sqhoi-codegen)
-  elseif(SQHOI_CODEGEN_EXECUTABLE)
-    set(codegen ${SQHOI_CODEGEN_EXECUTABLE})
-    set(codegen_dep ${SQHOI_CODEGEN_EXECUTABLE})
-  else()
-    message(FATAL_ERROR "sqhoi_add_model(${M_TARGET}): no sqhoi-codegen target; set SQHOI_CODEGEN_EXECUTABLE")
-  endif()
+  _sqhoi_host_tool(codegen codegen_dep sqhoi-codegen sqhoi::codegen SQHOI_CODEGEN_EXECUTABLE
+                   "sqhoi_add_model(${M_TARGET})")
   set(calibration_deps)
   if(EXISTS ${M_CALIBRATION} AND NOT IS_DIRECTORY ${M_CALIBRATION})
     set(calibration_deps ${M_CALIBRATION})
@@ -86,7 +133,137 @@ function(sqhoi_add_model)
   set_source_files_properties(${out}/${M_NAME}_weights.S PROPERTIES
     COMPILE_OPTIONS "-Wa,-I${out}" OBJECT_DEPENDS ${out}/${M_NAME}_weights.bin)
   target_include_directories(${M_TARGET} PUBLIC ${out})
-  target_link_libraries(${M_TARGET} PUBLIC sqhoi_runtime)
+  target_link_libraries(${M_TARGET} PUBLIC sqhoi::runtime)
+  # The package's own code is freestanding too (the plan is constant data).
+  target_compile_options(${M_TARGET} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
   set_target_properties(${M_TARGET} PROPERTIES SQHOI_PACKAGE_DIR ${out} SQHOI_PACKAGE_NAME ${M_NAME}
                         SQHOI_PACKAGE_TARGET ${M_CODEGEN_TARGET})
+  _sqhoi_package_memory_check(${M_TARGET} ${out} ${M_NAME} "${M_MAX_FLASH_BYTES}" "${M_MAX_ARENA_BYTES}")
+endfunction()
+
+# The memory report of a package for this build's target, written when its
+# library is archived: <lib>/<name>_memory.txt (flash: the weights blob and the
+# plan object's code + tables, from the target's `size`; RAM: the arena, ring
+# included). Runs before the archiver, so a package over its MAX_FLASH_BYTES /
+# MAX_ARENA_BYTES budget fails the build (and fails again on the next build).
+set(_SQHOI_PACKAGE_MEMORY_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/sqhoi_package_memory.cmake)
+function(_sqhoi_package_memory_check target out name max_flash max_arena)
+  # CMake has no CMAKE_SIZE: the binutils `size` beside the archiver (arm-none-eabi-ar -> arm-none-eabi-size).
+  get_filename_component(ar_name "${CMAKE_AR}" NAME)
+  get_filename_component(ar_dir "${CMAKE_AR}" DIRECTORY)
+  string(REGEX REPLACE "(gcc-)?ar$" "size" size_name "${ar_name}")
+  find_program(SQHOI_SIZE_${size_name} NAMES ${size_name} size HINTS ${ar_dir})
+  if(NOT SQHOI_SIZE_${size_name})
+    message(STATUS "sqhoi_add_model(${target}): no ${size_name}; no memory report")
+    return()
+  endif()
+  add_custom_command(TARGET ${target} PRE_LINK
+    COMMAND ${CMAKE_COMMAND} -DSIZE=${SQHOI_SIZE_${size_name}} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:${target}>,|>"
+            -DHEADER=${out}/${name}_model.hpp -DNAME=${name} -DLIB=${target} -DOUT=${out}/${name}_memory.txt
+            -DSYSTEM=${CMAKE_SYSTEM_NAME}/${CMAKE_SYSTEM_PROCESSOR}
+            -DMAX_FLASH=${max_flash} -DMAX_ARENA=${max_arena} -P ${_SQHOI_PACKAGE_MEMORY_SCRIPT}
+    VERBATIM)
+endfunction()
+
+# sqhoi_add_synth_calibration(<out var> CONFIG <config.json> [SEED <n>] [PER_ACTION <n>])
+# Calibration clips rendered by the host sqhoi-synth at build time (sqhoi-synth
+# dataset --seed SEED --train-per-action PER_ACTION --test-per-action 0; defaults
+# 7 and 1, a seed no training dataset uses: docs/synthetic.md) into
+# ${CMAKE_CURRENT_BINARY_DIR}/sqhoi_calibration_<SEED>_<PER_ACTION>. Sets <out var>
+# to the clips directory (pass it as CALIBRATION) and <out var>_DEPENDS to the
+# file to depend on (pass it in DEPENDS). One rule per directory: later calls
+# with the same SEED and PER_ACTION reuse it.
+function(sqhoi_add_synth_calibration out)
+  cmake_parse_arguments(C "" "CONFIG;SEED;PER_ACTION" "" ${ARGN})
+  if(NOT C_CONFIG)
+    message(FATAL_ERROR "sqhoi_add_synth_calibration: CONFIG is required")
+  endif()
+  if(NOT C_SEED)
+    set(C_SEED 7)
+  endif()
+  if(NOT C_PER_ACTION)
+    set(C_PER_ACTION 1)
+  endif()
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/sqhoi_calibration_${C_SEED}_${C_PER_ACTION})
+  get_property(done DIRECTORY PROPERTY SQHOI_CALIBRATION_RULES)
+  if(NOT dir IN_LIST done)
+    _sqhoi_host_tool(synth synth_dep sqhoi-synth sqhoi::synth SQHOI_SYNTH_EXECUTABLE
+                     "sqhoi_add_synth_calibration(${C_CONFIG})")
+    add_custom_command(
+      OUTPUT ${dir}/index.json
+      COMMAND ${synth} dataset --config ${C_CONFIG} --out ${dir} --seed ${C_SEED}
+              --train-per-action ${C_PER_ACTION} --test-per-action 0
+      DEPENDS ${synth_dep} ${C_CONFIG}
+      COMMENT "sqhoi-synth: calibration clips (seed ${C_SEED}, ${C_PER_ACTION} per action)"
+      VERBATIM)
+    set_property(DIRECTORY APPEND PROPERTY SQHOI_CALIBRATION_RULES ${dir})
+  endif()
+  set(${out} ${dir}/clips PARENT_SCOPE)
+  set(${out}_DEPENDS ${dir}/index.json PARENT_SCOPE)
+endfunction()
+
+# The lowering of the trained edge checkpoint (docs/parity.md). Split token
+# rows and int16 residual streams: the appearance encoder's stream mixes a
+# learned token (|x| <= 1) with backbone features (up to 2e4); under one scale
+# the token is lost. The hand head's one output scale spans radians and metres
+# (int8 steps are 2 cm); theta_raw likewise mixes exponents, sizes, angles and
+# translations. The geometric decoder's branch outputs (attention out_proj, FFN
+# fc2) join its int16 stream (up to 4e4) in int16 too: float-vs-int8 object
+# Chamfer 19.5 -> 10.6 mm on S0.
+set(SQHOI_TRAINED_RECIPE_OBSERVER minmax)
+set(SQHOI_TRAINED_RECIPE_INT16_STREAMS all)
+set(_linears hand_mlp.fc3 theta_raw)
+foreach(layer 0 1)
+  foreach(linear self_attn.out_proj cross_attn.out_proj ffn.fc2)
+    list(APPEND _linears geo_decoder.layers.${layer}.${linear})
+  endforeach()
+endforeach()
+string(REPLACE ";" "," SQHOI_TRAINED_RECIPE_INT16_LINEARS "${_linears}")
+unset(_linears)
+set(SQHOI_TRAINED_RECIPE_CALIBRATION_SEED 7)
+set(SQHOI_TRAINED_RECIPE_CALIBRATION_PER_ACTION 1)
+
+# sqhoi_add_trained_model(TARGET <lib> CHECKPOINT_DIR <dir> [NAME <name>] [INT16_BACKBONE]
+#                         [OBSERVER ..] [INT16_STREAMS ..] [INT16_LINEARS ..] [NO_SPLIT_TOKEN_ROWS]
+#                         [CALIBRATION_PER_ACTION <n>] [other sqhoi_add_model arguments])
+# A trained checkpoint directory (model.safetensors, config.json) packaged with
+# the trained edge recipe above: calibration on sqhoi-synth clips (seed 7, one
+# per action, rendered at build time by sqhoi_add_synth_calibration), split token
+# rows, int16 streams and linears. sqhoi's models/ builds edge_trained and
+# edge_trained_16x8 with it, so a firmware project calling it on the same
+# checkpoint gets the same package, byte for byte. The host tools package sets
+# SQHOI_TRAINED_EDGE_DIR to the installed copy of models/trained/edge.
+function(sqhoi_add_trained_model)
+  cmake_parse_arguments(T "NO_SPLIT_TOKEN_ROWS" "TARGET;CHECKPOINT_DIR;OBSERVER;INT16_STREAMS;INT16_LINEARS;CALIBRATION_PER_ACTION"
+                        "" ${ARGN})
+  foreach(required TARGET CHECKPOINT_DIR)
+    if(NOT T_${required})
+      message(FATAL_ERROR "sqhoi_add_trained_model: ${required} is required")
+    endif()
+  endforeach()
+  foreach(file model.safetensors config.json)
+    if(NOT EXISTS ${T_CHECKPOINT_DIR}/${file})
+      message(FATAL_ERROR "sqhoi_add_trained_model(${T_TARGET}): no ${T_CHECKPOINT_DIR}/${file}")
+    endif()
+  endforeach()
+  foreach(option OBSERVER INT16_STREAMS INT16_LINEARS CALIBRATION_PER_ACTION)
+    if(NOT T_${option})
+      set(T_${option} ${SQHOI_TRAINED_RECIPE_${option}})
+    endif()
+  endforeach()
+  set(split SPLIT_TOKEN_ROWS)
+  if(T_NO_SPLIT_TOKEN_ROWS)
+    set(split)
+  endif()
+  sqhoi_add_synth_calibration(calibration CONFIG ${T_CHECKPOINT_DIR}/config.json
+    SEED ${SQHOI_TRAINED_RECIPE_CALIBRATION_SEED} PER_ACTION ${T_CALIBRATION_PER_ACTION})
+  sqhoi_add_model(TARGET ${T_TARGET} ${T_UNPARSED_ARGUMENTS}
+    CHECKPOINT ${T_CHECKPOINT_DIR}/model.safetensors
+    CONFIG ${T_CHECKPOINT_DIR}/config.json
+    CALIBRATION ${calibration}
+    OBSERVER ${T_OBSERVER}
+    INT16_STREAMS ${T_INT16_STREAMS}
+    INT16_LINEARS ${T_INT16_LINEARS}
+    ${split}
+    DEPENDS ${calibration_DEPENDS})
 endfunction()

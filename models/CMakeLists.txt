@@ -4,12 +4,13 @@
 #                       built when /usr/bin/python3 has torch (SQHOI_PAPER_MODEL).
 #   sqhoi_model_edge_trained — the trained edge checkpoint (models/trained/edge),
 #                       calibrated on sqhoi-synth clips rendered at build time
-#                       (desktop builds only: cross builds have no host sqhoi-synth).
+#                       (desktop builds; a cross-compiled firmware project builds it
+#                       with sqhoi_add_trained_model and the host tools: cross/consumer).
 #   sqhoi_model_<name>_vnni — on x86-64 hosts, edge, edge_trained_16x8 and paper
 #                       again for sqhoi-codegen --target x86-avx512vnni (weights
 #                       in the VNNI packed layout; sqhoi-bench runs them where
 #                       the CPU has VNNI). Every test links the portable packages.
-include(sqhoi_add_model)
+include(sqhoi_add_model)  # also included by the top level
 
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(packed_default ON)
@@ -38,60 +39,41 @@ if(SQHOI_VNNI_PACKAGES)
     CALIBRATION ${SQHOI_CALIBRATION})
 endif()
 
-# Calibration of the trained package: one sqhoi-synth clip per action from a
-# seed the training dataset does not use (docs/synthetic.md, "Calibration").
-set(SQHOI_TRAINED_OBSERVER minmax CACHE STRING "Range observer of the trained edge package (minmax, percentile, mse)")
-# Split token rows and int16 residual streams (docs/parity.md): the appearance
-# encoder's stream mixes a learned token (|x| <= 1) with backbone features (up to
-# 2e4); under one scale the token is lost.
+# The trained packages: sqhoi_add_trained_model (cmake/sqhoi_add_model.cmake) holds
+# their recipe (calibration on one sqhoi-synth clip per action from a seed the
+# training dataset does not use, docs/synthetic.md; split token rows, int16
+# streams and linears, docs/parity.md), the same one a firmware project gets
+# from the installed package. These cache variables override it for experiments.
+set(SQHOI_TRAINED_OBSERVER ${SQHOI_TRAINED_RECIPE_OBSERVER} CACHE STRING
+    "Range observer of the trained edge package (minmax, percentile, mse)")
 option(SQHOI_TRAINED_SPLIT_TOKEN_ROWS "sqhoi-codegen --split-token-rows for the trained edge package" ON)
 set(trained_split)
-if(SQHOI_TRAINED_SPLIT_TOKEN_ROWS)
-  set(trained_split SPLIT_TOKEN_ROWS)
+if(NOT SQHOI_TRAINED_SPLIT_TOKEN_ROWS)
+  set(trained_split NO_SPLIT_TOKEN_ROWS)
 endif()
-set(SQHOI_TRAINED_INT16_STREAMS all CACHE STRING "sqhoi-codegen --int16-streams of the trained edge package")
-# The hand head's one output scale spans radians and metres: int8 steps are 2 cm.
-# theta_raw likewise mixes exponents, sizes, angles and translations. The geometric
-# decoder's branch outputs (attention out_proj, FFN fc2) join its int16 stream (up
-# to 4e4) in int16 too: float-vs-int8 object Chamfer 19.5 -> 10.6 mm on S0.
-set(trained_int16_linears hand_mlp.fc3 theta_raw)
-foreach(layer 0 1)
-  foreach(linear self_attn.out_proj cross_attn.out_proj ffn.fc2)
-    list(APPEND trained_int16_linears geo_decoder.layers.${layer}.${linear})
-  endforeach()
-endforeach()
-string(REPLACE ";" "," trained_int16_linears "${trained_int16_linears}")
-set(SQHOI_TRAINED_INT16_LINEARS "${trained_int16_linears}" CACHE STRING
+set(SQHOI_TRAINED_INT16_STREAMS ${SQHOI_TRAINED_RECIPE_INT16_STREAMS} CACHE STRING
+    "sqhoi-codegen --int16-streams of the trained edge package")
+set(SQHOI_TRAINED_INT16_LINEARS "${SQHOI_TRAINED_RECIPE_INT16_LINEARS}" CACHE STRING
     "sqhoi-codegen --int16-linears of the trained edge package")
-set(SQHOI_TRAINED_CALIBRATION_PER_ACTION 1 CACHE STRING "Calibration clips per action of the trained edge package")
+set(SQHOI_TRAINED_CALIBRATION_PER_ACTION ${SQHOI_TRAINED_RECIPE_CALIBRATION_PER_ACTION} CACHE STRING
+    "Calibration clips per action of the trained edge package")
 if(SQHOI_DESKTOP)
-  set(trained_calibration ${CMAKE_CURRENT_BINARY_DIR}/edge_trained_calibration_${SQHOI_TRAINED_CALIBRATION_PER_ACTION})
-  add_custom_command(
-    OUTPUT ${trained_calibration}/index.json
-    COMMAND sqhoi-synth dataset --config ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
-            --out ${trained_calibration} --seed 7 --train-per-action ${SQHOI_TRAINED_CALIBRATION_PER_ACTION} --test-per-action 0
-    DEPENDS sqhoi-synth ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json
-    COMMENT "sqhoi-synth: calibration clips of the trained edge package"
-    VERBATIM)
   # A trained checkpoint directory (model.safetensors, config.json) packaged as
   # sqhoi_model_<name> with the trained package's calibration and lowering.
-  function(sqhoi_add_trained_model name dir)
-    sqhoi_add_model(TARGET sqhoi_model_${name} NAME ${name} ${ARGN}
-      CHECKPOINT ${dir}/model.safetensors
-      CONFIG ${dir}/config.json
-      CALIBRATION ${trained_calibration}/clips
+  function(sqhoi_add_trained_model_here name dir)
+    sqhoi_add_trained_model(TARGET sqhoi_model_${name} NAME ${name} CHECKPOINT_DIR ${dir} ${ARGN}
       OBSERVER ${SQHOI_TRAINED_OBSERVER}
       INT16_STREAMS ${SQHOI_TRAINED_INT16_STREAMS}
       INT16_LINEARS ${SQHOI_TRAINED_INT16_LINEARS}
-      ${trained_split}
-      DEPENDS ${trained_calibration}/index.json)
+      CALIBRATION_PER_ACTION ${SQHOI_TRAINED_CALIBRATION_PER_ACTION}
+      ${trained_split})
   endfunction()
-  sqhoi_add_trained_model(edge_trained ${PROJECT_SOURCE_DIR}/models/trained/edge)
+  sqhoi_add_trained_model_here(edge_trained ${PROJECT_SOURCE_DIR}/models/trained/edge)
   # The same checkpoint and lowering with the 16x8 backbone (docs/parity.md), for
   # sqhoi-parity --model edge_trained_16x8 and its ctest.
-  sqhoi_add_trained_model(edge_trained_16x8 ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
+  sqhoi_add_trained_model_here(edge_trained_16x8 ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
   if(SQHOI_VNNI_PACKAGES)
-    sqhoi_add_trained_model(edge_trained_16x8_vnni ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE ${vnni_target})
+    sqhoi_add_trained_model_here(edge_trained_16x8_vnni ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE ${vnni_target})
   endif()
   set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                "edge_trained_16x8|sqhoi_model_edge_trained_16x8|${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors|${PROJECT_SOURCE_DIR}/models/trained/edge/config.json|")
@@ -112,11 +94,11 @@ if(SQHOI_DESKTOP)
         message(FATAL_ERROR "SQHOI_EXTRA_TRAINED: ${extra_name}: no ${extra_dir}/${file}")
       endif()
     endforeach()
-    sqhoi_add_trained_model(${extra_name} ${extra_dir})
+    sqhoi_add_trained_model_here(${extra_name} ${extra_dir})
     set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                  "${extra_name}|sqhoi_model_${extra_name}|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
     if(SQHOI_EXTRA_TRAINED_16X8)
-      sqhoi_add_trained_model(${extra_name}_16x8 ${extra_dir} INT16_BACKBONE)
+      sqhoi_add_trained_model_here(${extra_name}_16x8 ${extra_dir} INT16_BACKBONE)
       set_property(GLOBAL APPEND PROPERTY SQHOI_EXTRA_TOOL_MODELS
                    "${extra_name}_16x8|sqhoi_model_${extra_name}_16x8|${extra_dir}/model.safetensors|${extra_dir}/config.json|")
     endif()

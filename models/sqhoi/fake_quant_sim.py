@@ -10,7 +10,7 @@ another precision would buy (docs/parity.md, "What limits the agreement"). Each 
 backbone features' and the logits' SQNR, the theta error and the top-1 agreement with float.
 
   /usr/bin/python3 models/sqhoi/fake_quant_sim.py --checkpoint models/trained/edge \
-      --dataset build/release/synth_edge --calibration build/release/models/edge_trained_calibration_1/clips
+      --dataset build/release/synth_edge --calibration build/release/models/sqhoi_calibration_7_1/clips
 """
 import argparse
 import json
