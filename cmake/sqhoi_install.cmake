@@ -1,6 +1,14 @@
-# Install rules and the exported CMake package: find_package(sqhoi) gives
-# sqhoi::kernels and sqhoi::runtime (headers under include/sqhoi, so
-# #include "kernels/quant.hpp" works as in the source tree).
+# Install rules and the exported CMake packages (docs/cross.md):
+#   sqhoi      (lib/cmake/sqhoi): sqhoi::kernels, sqhoi::runtime (headers under
+#              include/sqhoi, so #include "kernels/quant.hpp" works as in the
+#              source tree), sqhoi_add_model() and sqhoi_add_trained_model(); its
+#              version file accepts only a project of the same CMAKE_SYSTEM_NAME
+#              and CMAKE_SYSTEM_PROCESSOR (one install per target architecture).
+#   sqhoiTools (lib/cmake/sqhoiTools, desktop builds only): the host programs
+#              sqhoi::codegen and sqhoi::synth, the hand model and the trained edge
+#              checkpoint (SQHOI_TRAINED_EDGE_DIR). A cross build finds them on the
+#              build host: find_package(sqhoi) looks for sqhoiTools beside itself
+#              and then, outside any sysroot, on CMAKE_PREFIX_PATH / sqhoiTools_DIR.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -47,11 +55,40 @@ endforeach()
 
 set(SQHOI_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sqhoi)
 install(EXPORT sqhoiTargets NAMESPACE sqhoi:: DESTINATION ${SQHOI_CMAKE_DIR})
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake.in
-  "@PACKAGE_INIT@\ninclude(\"\${CMAKE_CURRENT_LIST_DIR}/sqhoiTargets.cmake\")\n")
-configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake.in
+# The architecture this install is for: the version file compares it with the
+# consuming project's (a wrong one is rejected at configure time, not at link).
+set(SQHOI_PACKAGE_SYSTEM_NAME ${CMAKE_SYSTEM_NAME})
+set(SQHOI_PACKAGE_SYSTEM_PROCESSOR ${CMAKE_SYSTEM_PROCESSOR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sqhoiConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake INSTALL_DESTINATION ${SQHOI_CMAKE_DIR})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/sqhoiConfigVersion.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfigVersion.cmake @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfigVersion.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/sqhoi_add_model.cmake ${PROJECT_SOURCE_DIR}/cmake/sqhoi_package_memory.cmake
   DESTINATION ${SQHOI_CMAKE_DIR})
+
+# The host tools (desktop builds): programs, their data, and their package.
+if(TARGET sqhoi-codegen AND TARGET sqhoi-synth)
+  set_target_properties(sqhoi-codegen PROPERTIES EXPORT_NAME codegen)
+  set_target_properties(sqhoi-synth PROPERTIES EXPORT_NAME synth)
+  install(TARGETS sqhoi-codegen sqhoi-synth EXPORT sqhoiToolsTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # sqhoi-codegen's default --hand-model, found relative to the installed program.
+  install(FILES ${PROJECT_SOURCE_DIR}/models/hand/hand_model.json
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/hand)
+  # The trained, shipped edge checkpoint (docs/parity.md).
+  install(FILES ${PROJECT_SOURCE_DIR}/models/trained/edge/model.safetensors
+    ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json ${PROJECT_SOURCE_DIR}/models/trained/edge/metrics.json
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/models/trained/edge)
+  set(SQHOI_TOOLS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sqhoiTools)
+  set(SQHOI_TRAINED_EDGE_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/sqhoi/models/trained/edge)
+  install(EXPORT sqhoiToolsTargets NAMESPACE sqhoi:: DESTINATION ${SQHOI_TOOLS_CMAKE_DIR})
+  set(SQHOI_TOOLS_HOST_PROCESSOR ${CMAKE_HOST_SYSTEM_PROCESSOR})
+  set(SQHOI_TOOLS_HOST_SYSTEM ${CMAKE_HOST_SYSTEM_NAME})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sqhoiToolsConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/sqhoiToolsConfig.cmake INSTALL_DESTINATION ${SQHOI_TOOLS_CMAKE_DIR}
+    PATH_VARS SQHOI_TRAINED_EDGE_INSTALL_DIR)
+  configure_file(${PROJECT_SOURCE_DIR}/cmake/sqhoiToolsConfigVersion.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/sqhoiToolsConfigVersion.cmake @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sqhoiToolsConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/sqhoiToolsConfigVersion.cmake DESTINATION ${SQHOI_TOOLS_CMAKE_DIR})
+endif()
