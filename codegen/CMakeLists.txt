@@ -39,7 +39,7 @@ add_library(sqhoi::codegen_lib ALIAS sqhoi_codegen_lib)
 find_package(CLI11 REQUIRED)
 add_executable(sqhoi-codegen cli/sqhoi_codegen.cpp)
 target_link_libraries(sqhoi-codegen PRIVATE sqhoi_codegen_lib CLI11::CLI11)
-target_compile_definitions(sqhoi-codegen PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(sqhoi-codegen PRIVATE SQHOI_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SQHOI_VERSION="${PROJECT_VERSION}")
 sqhoi_desktop_target(sqhoi-codegen)
 
 add_executable(sqhoi-golden tools/golden_main.cpp)

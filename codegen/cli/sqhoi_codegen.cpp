@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <algorithm>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
@@ -54,6 +56,59 @@ sqhoi::Target ParseTarget(const std::string& name) {
   throw std::runtime_error("unknown --target '" + name + "'");
 }
 
+// The default --hand-model: beside an installed sqhoi-codegen (<prefix>/bin ->
+// <prefix>/share/sqhoi/hand/hand_model.json), else the source tree it was built from.
+std::string DefaultHandModel() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share/sqhoi/hand/hand_model.json";
+    if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
+  }
+  return std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
+}
+
+// FNV-1a 64 of a file's bytes, continuing from `hash`.
+uint64_t HashFile(const std::string& path, uint64_t hash = 0xcbf29ce484222325ull) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "' to hash it");
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      hash ^= static_cast<uint8_t>(buf[i]);
+      hash *= 0x100000001b3ull;
+    }
+  }
+  if (in.bad()) throw std::runtime_error("read error hashing '" + path + "'");
+  return hash;
+}
+
+// The calibration source without paths (the header must not depend on where
+// the build tree is) and the hash of its files: a directory's regular files in
+// name order, or the one video; synthetic:N sources have no files (hash 0).
+void DescribeCalibration(const std::string& spec, int64_t clips, int64_t frames, std::string* text, uint64_t* hash) {
+  namespace fs = std::filesystem;
+  const std::string counts = " (" + std::to_string(clips) + " clips, " + std::to_string(frames) + " frames)";
+  std::error_code ec;
+  *hash = 0;
+  if (fs::is_directory(spec, ec)) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(spec, ec))
+      if (e.is_regular_file()) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (const std::string& f : files) h = HashFile(f, h);
+    *hash = h;
+    *text = std::to_string(files.size()) + " files of directory '" + fs::path(spec).filename().string() + "'" + counts;
+  } else if (fs::is_regular_file(spec, ec)) {
+    *hash = HashFile(spec);
+    *text = "file '" + fs::path(spec).filename().string() + "'" + counts;
+  } else {
+    *text = spec + counts;
+  }
+}
+
 void CheckPlan(const sqhoi::codegen::Package& package) {
   const sqhoi::Status valid = sqhoi::ValidatePlan(package.View());
   if (!valid.ok())
@@ -67,7 +122,7 @@ int Run(int argc, char** argv) {
   CLI::App app{"sqhoi-codegen: turn a checkpoint into a static int8 model package"};
   std::string checkpoint, config_path, calibration = "synthetic:8", name, out, observer = "minmax";
   std::string int16_streams = "none", int16_linears = "none", target = "portable";
-  std::string hand_model = std::string(SQHOI_SOURCE_DIR) + "/models/hand/hand_model.json";
+  std::string hand_model = DefaultHandModel();
   bool quiet = false, split_token_rows = false, int16_backbone = false;
   int32_t sim_clips = 2, threads = 1;
   app.add_option("--checkpoint", checkpoint, "model.safetensors (F32, PyTorch state_dict names)")->required();
@@ -89,8 +144,9 @@ int Run(int argc, char** argv) {
                  "linear nodes (output tensor names, comma list, e.g. hand_mlp.fc3) with an int16 output, or none")
       ->capture_default_str();
   app.add_flag("--int16-backbone", int16_backbone,
-               "16x8 backbone: int16 activations (int8 weights) from the first conv to the mean; the frame "
-               "features stay int8");
+               "16x8 backbone: int16 activations (int8 weights) from the first conv's output to the mean, so "
+               "the frame features, the ring and the clip input are int16 too; the input frame stays int8 "
+               "(docs/codegen.md)");
   app.add_flag("--split-token-rows", split_token_rows,
                "each encoder's learned token row is its own residual stream with its own quantization");
   app.add_option("--target", target,
@@ -174,6 +230,15 @@ int Run(int argc, char** argv) {
   extras.threads = threads;
   extras.calibration = source->Describe();
   extras.calibration_frames = stats.frames;
+  PackageMetadata& meta = extras.metadata;
+  meta.verbs = config.verbs;
+  meta.nouns = config.nouns;
+  meta.actions = config.actions;
+  meta.config_name = config.name;
+  meta.config_hash = HashFile(config_path);
+  meta.checkpoint_hash = HashFile(checkpoint);
+  meta.codegen_version = SQHOI_VERSION;
+  DescribeCalibration(calibration, stats.clips, stats.frames, &meta.calibration, &meta.calibration_hash);
   WritePackage(package, extras, out);
   if (!quiet)
     std::fprintf(stderr, "sqhoi-codegen: wrote %s/%s_model.{hpp,cpp}: arena %lld bytes (lower bound %lld, x%.4f), "

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "codegen/plan/package.hpp"
 
@@ -20,6 +22,20 @@ struct TensorError {
   double max_abs = 0.0;
 };
 
+// What the package was made from, emitted as constexpr data in <name>_model.hpp
+// (class names, the action -> (verb, noun) table, content hashes; no paths, so
+// the same inputs give the same header on every machine).
+struct PackageMetadata {
+  std::vector<std::string> verbs, nouns;              // class names (config.json)
+  std::vector<std::pair<int32_t, int32_t>> actions;   // action -> (verb, noun)
+  std::string config_name;
+  uint64_t config_hash = 0;       // FNV-1a 64 of config.json's bytes
+  uint64_t checkpoint_hash = 0;   // FNV-1a 64 of model.safetensors' bytes
+  std::string calibration;        // path-free description of the calibration source
+  uint64_t calibration_hash = 0;  // FNV-1a 64 over its files' bytes in name order (0: synthetic)
+  std::string codegen_version;    // sqhoi-codegen's version (sqhoi's project version)
+};
+
 struct ReportExtras {
   std::string observer;
   std::string int16_streams;  // comma list of modules with an int16 residual stream, or "none"
@@ -30,6 +46,7 @@ struct ReportExtras {
   std::string calibration;  // description of the calibration source
   int64_t calibration_frames = 0;
   std::map<std::string, TensorError> errors;  // by tensor name (may be empty)
+  PackageMetadata metadata;  // class names empty: the header names classes "action 3", ...
 };
 
 // The generated files' text, by file name.

@@ -1,11 +1,15 @@
 # The built model packages: each emitted plan passes the dataflow replay and
 # its constants agree with the plan; sqhoi-codegen twice gives identical files.
-foreach(model edge paper)
+set(config_edge ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json)
+set(config_paper ${PROJECT_BINARY_DIR}/models/paper_checkpoint/config.json)
+set(config_edge_trained_16x8 ${PROJECT_SOURCE_DIR}/models/trained/edge/config.json)
+foreach(model edge paper edge_trained_16x8)
   if(TARGET sqhoi_model_${model})
     set(test test_package_${model})
     sqhoi_add_test(${test} SOURCES test_package.cpp LIBS sqhoi_model_${model} sqhoi_codegen_lib LABELS codegen)
     target_compile_definitions(${test} PRIVATE SQHOI_PACKAGE_HEADER="${model}_model.hpp"
-                               SQHOI_PACKAGE_NS=sqhoi_models::${model} SQHOI_PACKAGE_SUITE=Package_${model})
+                               SQHOI_PACKAGE_NS=sqhoi_models::${model} SQHOI_PACKAGE_SUITE=Package_${model}
+                               SQHOI_PACKAGE_CONFIG="${config_${model}}")
   endif()
 endforeach()
 

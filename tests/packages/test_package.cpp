@@ -6,6 +6,11 @@
 #include <vector>
 
 #include SQHOI_PACKAGE_HEADER
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "codegen/io/config.hpp"
 #include "codegen/plan/plan_dataflow.hpp"
 #include "runtime/plan_check.hpp"
 #include "runtime/runtime.hpp"
@@ -68,6 +73,43 @@ TEST(SQHOI_PACKAGE_SUITE, HeaderConstantsMatchThePlan) {
   EXPECT_EQ(pkg::kActionLogitsQuant.zero_point, p.tensors[p.action_logits].q.zero_point);
   EXPECT_GE(pkg::kArenaBytes, pkg::kArenaLowerBound);
   EXPECT_LE(pkg::kArenaBytes, pkg::kArenaLowerBound + pkg::kArenaLowerBound / 10);  // within 10%
+}
+
+// FNV-1a 64 of a file's bytes (what sqhoi-codegen writes into kConfigHash).
+uint64_t FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) h = (h ^ static_cast<uint8_t>(c)) * 0x100000001b3ull;
+  return h;
+}
+
+TEST(SQHOI_PACKAGE_SUITE, HeaderNamesTheClassesAndWhereThePackageCameFrom) {
+  const sqhoi::codegen::Config config = sqhoi::codegen::LoadConfig(SQHOI_PACKAGE_CONFIG);
+  ASSERT_EQ(static_cast<int32_t>(config.verbs.size()), pkg::kVerbs);
+  ASSERT_EQ(static_cast<int32_t>(config.nouns.size()), pkg::kNouns);
+  ASSERT_EQ(static_cast<int32_t>(config.actions.size()), pkg::kActions);
+  for (int32_t v = 0; v < pkg::kVerbs; ++v) EXPECT_EQ(pkg::kVerbNames[v], config.verbs[v]);
+  for (int32_t n = 0; n < pkg::kNouns; ++n) EXPECT_EQ(pkg::kNounNames[n], config.nouns[n]);
+  for (int32_t a = 0; a < pkg::kActions; ++a) {
+    const auto [verb, noun] = config.actions[a];
+    EXPECT_EQ(pkg::kActionVerbNoun[a][0], verb);
+    EXPECT_EQ(pkg::kActionVerbNoun[a][1], noun);
+    EXPECT_EQ(pkg::kActionNames[a], config.verbs[verb] + " " + config.nouns[noun]);
+    EXPECT_STREQ(sqhoi::ActionName(pkg::kInfo, a), pkg::kActionNames[a]);
+    EXPECT_EQ(sqhoi::ActionVerb(pkg::kInfo, a), verb);
+    EXPECT_EQ(sqhoi::ActionNoun(pkg::kInfo, a), noun);
+  }
+  EXPECT_STREQ(sqhoi::ActionName(pkg::kInfo, -1), "?");
+  EXPECT_STREQ(sqhoi::ActionName(pkg::kInfo, pkg::kActions), "?");
+  EXPECT_EQ(pkg::kConfigHash, FileHash(SQHOI_PACKAGE_CONFIG));
+  EXPECT_NE(pkg::kCheckpointHash, 0u);
+  EXPECT_STREQ(pkg::kConfigName, config.name.c_str());
+  EXPECT_STRNE(pkg::kCodegenVersion, "");
+  EXPECT_STRNE(pkg::kCalibrationSource, "");
+  EXPECT_EQ(std::string(pkg::kCalibrationSource).find('/'), std::string::npos) << "no paths in the header";
+  EXPECT_STREQ(pkg::kInfo.target, pkg::kTargetName);
+  EXPECT_EQ(pkg::kInfo.actions, pkg::kActions);
 }
 
 TEST(SQHOI_PACKAGE_SUITE, BlobIsAlignedAndEveryTensorFitsItsRegion) {
