@@ -4,9 +4,10 @@
  * own fault handling) and the linker script; nothing else changes. */
 #include <stdint.h>
 
-#include "cross/firmware/board.h"
+#include "board.h"
 
 extern uint32_t __data_load[], __data_start[], __data_end[], __bss_start[], __bss_end[];
+extern uint32_t __stack_limit[];  /* lowest word of the stack (the linker script's .stack) */
 /* Declared as a function only so it can sit in the table of handlers. */
 extern void __stack_top(void);
 extern void (*__init_array_start[])(void);
@@ -35,6 +36,21 @@ void sqhoi_board_exit(int status) {
   }
 }
 
+/* Stack painting: the reset handler fills the unused stack with this word;
+ * the high-water mark is the deepest word that no longer holds it. */
+enum { kStackPaint = 0x5A5A5A5Au };
+
+uint32_t sqhoi_board_stack_size(void) {
+  return (uint32_t)((uintptr_t)__stack_top - (uintptr_t)__stack_limit);
+}
+
+uint32_t sqhoi_board_stack_high_water(void) {
+  const uint32_t* word = __stack_limit;
+  const uint32_t* const top = (const uint32_t*)(uintptr_t)__stack_top;
+  while (word < top && *word == kStackPaint) ++word;
+  return (uint32_t)((uintptr_t)top - (uintptr_t)word);
+}
+
 static void FaultHandler(void) {
   sqhoi_board_write("sqhoi firmware: fault exception\n");
   sqhoi_board_exit(3);
@@ -45,6 +61,10 @@ void Reset_Handler(void) {
   volatile uint32_t* const cpacr = (volatile uint32_t*)0xE000ED88u;
   *cpacr |= 0xFu << 20;
   __asm__ volatile("dsb\n\tisb" ::: "memory");
+  /* Paint the stack below this frame (a 64-byte margin under sp). */
+  uintptr_t sp;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (volatile uint32_t* w = __stack_limit; (uintptr_t)w < sp - 64u; ++w) *w = kStackPaint;
   for (uint32_t *src = __data_load, *dst = __data_start; dst < __data_end;) *dst++ = *src++;
   for (uint32_t* dst = __bss_start; dst < __bss_end;) *dst++ = 0;
   for (void (**init)(void) = __init_array_start; init < __init_array_end; ++init) (*init)();

@@ -5,8 +5,10 @@ if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
   message(FATAL_ERROR "SQHOI_FIRMWARE needs the arm-none-eabi toolchain: cmake --preset cortex-m")
 endif()
 
-add_library(sqhoi_firmware_board OBJECT board_mps3_an547.c)
-target_include_directories(sqhoi_firmware_board PRIVATE ${PROJECT_SOURCE_DIR})
+# The board (cross/board, shared with cross/consumer): vector table, reset,
+# semihosting, stack painting; and its linker script template.
+set(board_dir ${PROJECT_SOURCE_DIR}/cross/board)
+add_library(sqhoi_firmware_board OBJECT ${board_dir}/mps3_an547.c)
 sqhoi_freestanding_target(sqhoi_firmware_board)
 
 # sqhoi_firmware_executable(<name> SOURCES .. [LIBS ..] [WEIGHTS_REGION ITCM|SRAM|DDR]
@@ -15,6 +17,7 @@ sqhoi_freestanding_target(sqhoi_firmware_board)
 function(sqhoi_firmware_executable name)
   cmake_parse_arguments(F "" "WEIGHTS_REGION;ARENA_REGION" "SOURCES;LIBS" ${ARGN})
   set(SQHOI_WEIGHTS_REGION ITCM)
+  set(SQHOI_FRAMES_REGION ITCM)
   set(SQHOI_ARENA_REGION DTCM)
   if(F_WEIGHTS_REGION)
     set(SQHOI_WEIGHTS_REGION ${F_WEIGHTS_REGION})
@@ -23,7 +26,7 @@ function(sqhoi_firmware_executable name)
     set(SQHOI_ARENA_REGION ${F_ARENA_REGION})
   endif()
   set(script ${CMAKE_CURRENT_BINARY_DIR}/${name}.ld)
-  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mps3_an547.ld.in ${script} @ONLY)
+  configure_file(${board_dir}/mps3_an547.ld.in ${script} @ONLY)
   add_executable(${name} ${F_SOURCES} $<TARGET_OBJECTS:sqhoi_firmware_board>)
   target_link_libraries(${name} PRIVATE ${F_LIBS})
   set_target_properties(${name} PROPERTIES SUFFIX .elf LINK_DEPENDS ${script})
@@ -61,11 +64,11 @@ function(sqhoi_firmware_image name)
     COMMAND ${CMAKE_COMMAND} -DNM=${SQHOI_ARM_NM} -DELF=$<TARGET_FILE:${name}> -P ${check})
   add_test(NAME ${name}_size_report
     COMMAND ${CMAKE_COMMAND} -DSIZE=${SQHOI_ARM_SIZE} -DELF=$<TARGET_FILE:${name}>
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/size_report.cmake)
+      -P ${board_dir}/size_report.cmake)
   set_tests_properties(${name}_links_without_allocator ${name}_size_report PROPERTIES LABELS firmware)
   if(SQHOI_QEMU_SYSTEM_ARM)
     set(run ${CMAKE_COMMAND} -DQEMU=${SQHOI_QEMU_SYSTEM_ARM})
-    set(run_script -P ${CMAKE_CURRENT_SOURCE_DIR}/run_on_qemu.cmake)
+    set(run_script -P ${board_dir}/run_on_qemu.cmake)
     add_test(NAME ${name}_runs_on_cortex_m55_qemu
       COMMAND ${run} -DEXPECT=pass -DELF=$<TARGET_FILE:${name}> ${run_script})
     add_test(NAME ${name}_wrong_golden_fails_on_qemu
@@ -117,11 +120,10 @@ add_test(NAME firmware_kernel_stack_usage COMMAND ${CMAKE_COMMAND}
   -P ${PROJECT_SOURCE_DIR}/cmake/check_stack_usage.cmake)
 set_tests_properties(firmware_kernel_stack_usage PROPERTIES LABELS firmware)
 
-# A firmware project consuming sqhoi: installed package and add_subdirectory.
-foreach(mode package subdirectory)
-  add_test(NAME firmware_consumer_builds_via_${mode}
-    COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-      -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} -DWORK=${PROJECT_BINARY_DIR}/_consumer_${mode}
-      -P ${PROJECT_SOURCE_DIR}/cross/consumer/build_consumer.cmake)
-  set_tests_properties(firmware_consumer_builds_via_${mode} PROPERTIES TIMEOUT 300 LABELS firmware)
-endforeach()
+# The installed package for this target (wrong-architecture rejection, the error
+# without host tools) and cross/consumer via add_subdirectory: tests/package
+# (registered here when the cortex-m preset builds no test suites).
+if(NOT SQHOI_TESTS)
+  include(${PROJECT_SOURCE_DIR}/tests/package/package_tests.cmake)
+  sqhoi_add_package_tests()
+endif()

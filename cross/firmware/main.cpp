@@ -1,6 +1,6 @@
 // Firmware example entry: run the workload once, print the verdict through
 // the board, return 0 only if the checksum matches the committed golden.
-#include "cross/firmware/board.h"
+#include "cross/board/board.h"
 #include "cross/firmware/workload.hpp"
 
 namespace {
@@ -41,6 +41,12 @@ int main() {
     sqhoi_board_write("\n");
     return 2;
   }
+  // Stack painted by the reset handler: the deepest word the run touched.
+  sqhoi_board_write("  stack high-water ");
+  WriteDecimal(sqhoi_board_stack_high_water());
+  sqhoi_board_write(" of ");
+  WriteDecimal(sqhoi_board_stack_size());
+  sqhoi_board_write(" bytes\n");
   sqhoi_board_write("  checksum ");
   WriteHex(r.checksum);
   sqhoi_board_write(", expected ");
