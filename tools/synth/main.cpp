@@ -21,10 +21,16 @@ void WriteJson(const nlohmann::json& j, const fs::path& path) {
   out << j.dump(1) << "\n";
 }
 
-int RunClip(const std::string& config_path, uint64_t seed, int action, const std::string& out, const std::string& png) {
+int RunClip(const std::string& config_path, uint64_t seed, int action, const std::string& out, const std::string& png,
+            const std::string& rgb) {
   const SynthConfig config = LoadSynthConfig(config_path);
   const Clip clip = GenerateClip(config, seed, action);
   if (!out.empty()) WriteClip(clip, seed, out);
+  if (!rgb.empty()) {
+    std::ofstream f(rgb, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(clip.rgb.data()), static_cast<std::streamsize>(clip.rgb.size()));
+    if (!f) throw std::runtime_error("sqhoi-synth: cannot write '" + rgb + "'");
+  }
   if (!png.empty()) WriteStripPng(clip, png, std::max(1, clip.frames / 8));
   std::printf("clip seed %llu: action %d (%s %s), %d frames %dx%d%s%s\n", static_cast<unsigned long long>(seed), action,
               config.verbs[clip.info.verb].c_str(), config.nouns[clip.info.noun].c_str(), clip.frames, clip.size, clip.size,
@@ -93,12 +99,13 @@ int main(int argc, char** argv) {
   auto* clip = app.add_subcommand("clip", "render one clip to a safetensors file and/or a PNG strip");
   uint64_t seed = 1;
   int action = 0;
-  std::string out, png;
+  std::string out, png, rgb;
   clip->add_option("--config", config, "config.json (frames, image_size, verbs, nouns, actions)")->check(CLI::ExistingFile);
   clip->add_option("--seed", seed, "clip seed");
   clip->add_option("--action", action, "action index into the config's actions");
   clip->add_option("--out", out, "write the clip (safetensors)");
   clip->add_option("--png", png, "write every (T/8)-th frame side by side as a PNG");
+  clip->add_option("--rgb", rgb, "write the frames as raw RGB8 bytes [T][H][W][3] (firmware test data, cross/consumer)");
 
   auto* ds = app.add_subcommand("dataset", "render a dataset (clips/, index.json) and the S0/S1/S2 split manifests");
   uint64_t ds_seed = 1, split_seed = 1;
@@ -116,8 +123,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*clip) {
-      if (out.empty() && png.empty()) throw std::runtime_error("sqhoi-synth clip: nothing to do, give --out and/or --png");
-      return RunClip(config, seed, action, out, png);
+      if (out.empty() && png.empty() && rgb.empty())
+        throw std::runtime_error("sqhoi-synth clip: nothing to do, give --out, --png and/or --rgb");
+      return RunClip(config, seed, action, out, png, rgb);
     }
     return RunDataset(config, ds_out, ds_seed, split_seed, train_per_action, test_per_action, pngs);
   } catch (const std::exception& e) {
