@@ -2,8 +2,10 @@
 # The one test command: installs what the tests need, configures, builds and
 # runs every ctest suite: the host preset, then the cross stages (aarch64
 # under qemu-user, then the Cortex-M55 firmware: link checks, size reports and
-# runs on qemu-system-arm). The cross stages generate their model packages
-# with the host stage's sqhoi-codegen. Usage: bash scripts/test.sh [preset]
+# runs on qemu-system-arm), then the command blocks of docs/cross.md from a
+# fresh directory (the installed package consumed for x86, aarch64 and the M55).
+# The cross stages generate their model packages with the host stage's
+# sqhoi-codegen and sqhoi-synth. Usage: bash scripts/test.sh [preset]
 # (default: release; SQHOI_SKIP_CROSS=1 runs the host stage only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +24,13 @@ stage() {
 
 stage "$preset"
 if [ "${SQHOI_SKIP_CROSS:-0}" != "1" ]; then
-  codegen="-DSQHOI_CODEGEN_EXECUTABLE=$PWD/build/$preset/codegen/sqhoi-codegen"
-  stage aarch64 "$codegen"
-  stage cortex-m "$codegen"
+  tools=("-DSQHOI_CODEGEN_EXECUTABLE=$PWD/build/$preset/codegen/sqhoi-codegen"
+         "-DSQHOI_SYNTH_EXECUTABLE=$PWD/build/$preset/tools/synth/sqhoi-synth")
+  stage aarch64 "${tools[@]}"
+  stage cortex-m "${tools[@]}"
+  # docs/cross.md as a user runs it, every command block verbatim from a fresh
+  # directory: host tools, per-target installs, cross/consumer on x86, aarch64
+  # and the Cortex-M55 against one golden (scripts/run_doc_blocks.sh).
+  echo "== sqhoi test stage: docs/cross.md"
+  bash scripts/run_doc_blocks.sh docs/cross.md build/docs-cross --cmake-sources cross/consumer/CMakeLists.txt
 fi
