@@ -169,26 +169,14 @@ int64_t Conv2dScratchBytes(const Shape& filter, ActivationType input, KernelVari
   return conv_detail::ConvTaskScratchBytes(variant, input, FilterDepth(filter), filter[3], filter[0]);
 }
 
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output) {
-  return Conv2dOn(context, params, quant, input, filter, bias, residual, output);
-}
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output) {
-  return Conv2dOn(context, params, quant, input, filter, bias, residual, output);
-}
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output) {
-  return Conv2dOn(context, params, quant, input, filter, bias, residual, output);
-}
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output) {
-  return Conv2dOn(context, params, quant, input, filter, bias, residual, output);
-}
+#define SQHOI_CONV2D_DEFINE(TIn, TOut)                                                                      \
+  Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,          \
+                TensorView<const TIn> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias, \
+                const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {                       \
+    return Conv2dOn(context, params, quant, input, filter, bias, residual, output);                           \
+  }
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_DEFINE)
+#undef SQHOI_CONV2D_DEFINE
 
 // ---- Packed filters ---------------------------------------------------------
 
@@ -346,25 +334,13 @@ int64_t Conv2dPackedScratchBytes(const Shape& filter, const Shape& output, Activ
   return packed > unpacked ? packed : unpacked;
 }
 
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int8_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
-                    TensorView<int8_t> output) {
-  return Conv2dPackedOn(context, params, quant, input, filter, residual, output);
-}
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int8_t> input, const PackedConv2dFilter& filter,
-                    const Conv2dResidual16* residual, TensorView<int16_t> output) {
-  return Conv2dPackedOn(context, params, quant, input, filter, residual, output);
-}
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int16_t> input, const PackedConv2dFilter& filter,
-                    const Conv2dResidual16* residual, TensorView<int16_t> output) {
-  return Conv2dPackedOn(context, params, quant, input, filter, residual, output);
-}
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int16_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
-                    TensorView<int8_t> output) {
-  return Conv2dPackedOn(context, params, quant, input, filter, residual, output);
-}
+#define SQHOI_CONV2D_PACKED_DEFINE(TIn, TOut)                                                                 \
+  Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,     \
+                      TensorView<const TIn> input, const PackedConv2dFilter& filter,                         \
+                      const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {                 \
+    return Conv2dPackedOn(context, params, quant, input, filter, residual, output);                           \
+  }
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_PACKED_DEFINE)
+#undef SQHOI_CONV2D_PACKED_DEFINE
 
 }  // namespace sqhoi::kernels

@@ -35,20 +35,14 @@ int64_t Conv2dScratchBytes(const Shape& filter, ActivationType input, KernelVari
 
 // `context.parallel` (optional) splits the output pixels of the SIMD
 // variants into tasks (the scalar reference runs on the calling thread).
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output);
 // 16x8 (ref::Conv2d's int16 overloads): an int16 input runs the conv2d_s16_*
 // variants; an int8 input with an int16 output runs the conv2d_s8_* ones.
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int8_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-              TensorView<const int16_t> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output);
+#define SQHOI_CONV2D_DECLARE(TIn, TOut)                                                                      \
+  Status Conv2d(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,          \
+                TensorView<const TIn> input, TensorView<const int8_t> filter, TensorView<const int32_t> bias, \
+                const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output);
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_DECLARE)
+#undef SQHOI_CONV2D_DECLARE
 
 // ---- Packed convolution filters --------------------------------------------
 // A Conv2d filter laid out ahead of time for one variant's microkernel, with
@@ -99,21 +93,15 @@ int64_t Conv2dPackedScratchBytes(const Shape& filter, const Shape& output, Activ
 
 // Conv2d over a packed filter: the packed microkernel wherever this CPU runs
 // `filter.variant`, else Conv2d on the original filter (none: kUnsupported);
-// bit-identical to ref::Conv2d either way. quant.input_zero_point must be the packed one.
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int8_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
-                    TensorView<int8_t> output);
-// 16x8: an int8 input with an int16 output (the stem) runs the packed
-// microkernel too; an int16 input has no packed layout yet (Conv2d on the
-// original filter).
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int8_t> input, const PackedConv2dFilter& filter,
-                    const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int16_t> input, const PackedConv2dFilter& filter,
-                    const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
-                    TensorView<const int16_t> input, const PackedConv2dFilter& filter, const Conv2dResidual* residual,
-                    TensorView<int8_t> output);
+// bit-identical to ref::Conv2d either way. quant.input_zero_point must be the
+// packed one. 16x8: an int8 input with an int16 output (the stem) runs the
+// packed microkernel too; an int16 input has no packed layout yet (Conv2d on
+// the original filter).
+#define SQHOI_CONV2D_PACKED_DECLARE(TIn, TOut)                                                                \
+  Status Conv2dPacked(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,     \
+                      TensorView<const TIn> input, const PackedConv2dFilter& filter,                         \
+                      const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output);
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_PACKED_DECLARE)
+#undef SQHOI_CONV2D_PACKED_DECLARE
 
 }  // namespace sqhoi::kernels

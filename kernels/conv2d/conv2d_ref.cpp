@@ -153,22 +153,19 @@ Status Conv2dT(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<
 
 }  // namespace
 
-#define SQHOI_CONV2D_OVERLOADS(TIn, TOut, Residual)                                                              \
-  Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,       \
-                        TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Residual* residual, \
-                        TensorView<TOut> output) {                                                               \
-    return ValidateConv2dT<TIn, TOut>(params, quant, input, filter, bias, residual, output);                     \
-  }                                                                                                              \
-  Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,               \
-                TensorView<const int8_t> filter, TensorView<const int32_t> bias, const Residual* residual,         \
-                TensorView<TOut> output) {                                                                       \
-    return Conv2dT<TIn, TOut>(params, quant, input, filter, bias, residual, output);                             \
+#define SQHOI_CONV2D_OVERLOADS(TIn, TOut)                                                                    \
+  Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,     \
+                        TensorView<const int8_t> filter, TensorView<const int32_t> bias,                      \
+                        const Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {                     \
+    return ValidateConv2dT<TIn, TOut>(params, quant, input, filter, bias, residual, output);                   \
+  }                                                                                                            \
+  Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,             \
+                TensorView<const int8_t> filter, TensorView<const int32_t> bias,                              \
+                const Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {                             \
+    return Conv2dT<TIn, TOut>(params, quant, input, filter, bias, residual, output);                           \
   }
 
-SQHOI_CONV2D_OVERLOADS(int8_t, int8_t, Conv2dResidual)
-SQHOI_CONV2D_OVERLOADS(int8_t, int16_t, Conv2dResidual16)
-SQHOI_CONV2D_OVERLOADS(int16_t, int16_t, Conv2dResidual16)
-SQHOI_CONV2D_OVERLOADS(int16_t, int8_t, Conv2dResidual)
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_OVERLOADS)
 #undef SQHOI_CONV2D_OVERLOADS
 
 }  // namespace sqhoi::ref

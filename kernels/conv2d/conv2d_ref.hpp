@@ -64,35 +64,22 @@ struct Conv2dResidualT {
 using Conv2dResidual = Conv2dResidualT<int8_t>;
 using Conv2dResidual16 = Conv2dResidualT<int16_t>;
 
-// Every shape, quantization and accumulator-bound check of Conv2d, without
-// computing: the one validation all variants (kernels/kernels.hpp) share.
-// Overloads per (input, output) type: int8 -> int8, and the 16x8 forms
-// int8 -> int16 (a first layer reading an int8 image), int16 -> int16 and
-// int16 -> int8.
-Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-                      const Conv2dResidual* residual, TensorView<int8_t> output);
-Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-                      const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-                      const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-                      const Conv2dResidual* residual, TensorView<int8_t> output);
+// The (input, output) element types every Conv2d overload comes in: int8 ->
+// int8, and the 16x8 forms int8 -> int16 (a first layer reading an int8
+// image), int16 -> int16 and int16 -> int8. The reference, the dispatch
+// (conv2d.hpp) and the packed entry points stamp their overloads from it.
+#define SQHOI_CONV2D_TYPES(X) X(int8_t, int8_t) X(int8_t, int16_t) X(int16_t, int16_t) X(int16_t, int8_t)
 
-Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output);
-Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int8_t> input,
-              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
-              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual16* residual, TensorView<int16_t> output);
-Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const int16_t> input,
-              TensorView<const int8_t> filter, TensorView<const int32_t> bias,
-              const Conv2dResidual* residual, TensorView<int8_t> output);
+// ValidateConv2d: every shape, quantization and accumulator-bound check of
+// Conv2d, without computing: the one validation all variants share.
+#define SQHOI_CONV2D_REF_DECLARE(TIn, TOut)                                                                  \
+  Status ValidateConv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,   \
+                        TensorView<const int8_t> filter, TensorView<const int32_t> bias,                    \
+                        const Conv2dResidualT<TOut>* residual, TensorView<TOut> output);                    \
+  Status Conv2d(const Conv2dParams& params, const Conv2dQuant& quant, TensorView<const TIn> input,           \
+                TensorView<const int8_t> filter, TensorView<const int32_t> bias,                            \
+                const Conv2dResidualT<TOut>* residual, TensorView<TOut> output);
+SQHOI_CONV2D_TYPES(SQHOI_CONV2D_REF_DECLARE)
+#undef SQHOI_CONV2D_REF_DECLARE
 
 }  // namespace sqhoi::ref

@@ -47,29 +47,15 @@ int64_t FullyConnectedScratchBytes(const Shape& weights, ActivationType input, K
   return conv_detail::ConvTaskScratchBytes(variant, input, weights[1], weights[1], weights[0]);
 }
 
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int8_t> output) {
-  return FullyConnectedOn(context, params, quant, input, weights, bias, output);
-}
-
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int16_t> output) {
-  return FullyConnectedOn(context, params, quant, input, weights, bias, output);
-}
-
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int16_t> output) {
-  return FullyConnectedOn(context, params, quant, input, weights, bias, output);
-}
-
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int8_t> output) {
-  return FullyConnectedOn(context, params, quant, input, weights, bias, output);
-}
+#define SQHOI_FULLY_CONNECTED_DEFINE(TIn, TOut)                                                          \
+  Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,               \
+                        const FullyConnectedQuant& quant, TensorView<const TIn> input,                  \
+                        TensorView<const int8_t> weights, TensorView<const int32_t> bias,               \
+                        TensorView<TOut> output) {                                                      \
+    return FullyConnectedOn(context, params, quant, input, weights, bias, output);                      \
+  }
+SQHOI_FULLY_CONNECTED_TYPES(SQHOI_FULLY_CONNECTED_DEFINE)
+#undef SQHOI_FULLY_CONNECTED_DEFINE
 
 int64_t FullyConnectedPackedScratchBytes(const Shape& input, const Shape& weights, KernelVariant variant) {
   const int64_t unpacked = FullyConnectedScratchBytes(weights, ActivationType::kInt8, variant);

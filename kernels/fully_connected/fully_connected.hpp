@@ -21,21 +21,14 @@ using ref::FullyConnectedQuant;
 // Scratch bytes FullyConnected needs on `variant` for weights [N][K] (0: the reference runs).
 int64_t FullyConnectedScratchBytes(const Shape& weights, ActivationType input, KernelVariant variant);
 
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int8_t> output);
-// int16 output (heads whose values need more than 8 bits): the same SIMD
-// variants, bit-identical to the int16 overload of ref::FullyConnected.
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int8_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int16_t> output);
-// int16 input (16x8): the conv2d_s16_* variants.
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int16_t> output);
-Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,
-                      const FullyConnectedQuant& quant, TensorView<const int16_t> input,
-                      TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<int8_t> output);
+// An int16 output (heads whose values need more than 8 bits) runs the same
+// SIMD variants; an int16 input (16x8) the conv2d_s16_* ones.
+#define SQHOI_FULLY_CONNECTED_DECLARE(TIn, TOut)                                                         \
+  Status FullyConnected(const KernelContext& context, const FullyConnectedParams& params,               \
+                        const FullyConnectedQuant& quant, TensorView<const TIn> input,                  \
+                        TensorView<const int8_t> weights, TensorView<const int32_t> bias, TensorView<TOut> output);
+SQHOI_FULLY_CONNECTED_TYPES(SQHOI_FULLY_CONNECTED_DECLARE)
+#undef SQHOI_FULLY_CONNECTED_DECLARE
 
 // Scratch bytes FullyConnectedPacked needs on `variant` for an input [M][K]
 // and weights [N][K]: the packed microkernel's or FullyConnected's.

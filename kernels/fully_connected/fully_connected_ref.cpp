@@ -85,10 +85,7 @@ Status FullyConnectedT(const FullyConnectedParams& params, const FullyConnectedQ
     return FullyConnectedT<TIn, TOut>(params, quant, input, weights, bias, output);                                \
   }
 
-SQHOI_FULLY_CONNECTED_OVERLOADS(int8_t, int8_t)
-SQHOI_FULLY_CONNECTED_OVERLOADS(int8_t, int16_t)
-SQHOI_FULLY_CONNECTED_OVERLOADS(int16_t, int16_t)
-SQHOI_FULLY_CONNECTED_OVERLOADS(int16_t, int8_t)
+SQHOI_FULLY_CONNECTED_TYPES(SQHOI_FULLY_CONNECTED_OVERLOADS)
 #undef SQHOI_FULLY_CONNECTED_OVERLOADS
 
 }  // namespace sqhoi::ref

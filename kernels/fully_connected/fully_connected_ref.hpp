@@ -40,32 +40,22 @@ struct FullyConnectedQuant {
   const Requantizer* output_requant = nullptr;  // [N]: s_in * s_w[n] / s_out
 };
 
-// Every shape, quantization and accumulator-bound check of FullyConnected,
-// without computing: shared by all variants (kernels/kernels.hpp).
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int8_t> output);
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int16_t> output);
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int16_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int16_t> output);
-Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                              TensorView<const int16_t> input, TensorView<const int8_t> weights,
-                              TensorView<const int32_t> bias, TensorView<int8_t> output);
+// The (input, output) element types every FullyConnected overload comes in:
+// int8 -> int8, int8 -> int16 (a head whose values need more than 8 bits),
+// and the 16x8 forms int16 -> int16 and int16 -> int8. The reference and the
+// dispatch (fully_connected.hpp) stamp their overloads from it.
+#define SQHOI_FULLY_CONNECTED_TYPES(X) X(int8_t, int8_t) X(int8_t, int16_t) X(int16_t, int16_t) X(int16_t, int8_t)
 
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int8_t> output);
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int8_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int16_t> output);
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int16_t> output);
-Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,
-                      TensorView<const int16_t> input, TensorView<const int8_t> weights,
-                      TensorView<const int32_t> bias, TensorView<int8_t> output);
+// ValidateFullyConnected: every shape, quantization and accumulator-bound
+// check of FullyConnected, without computing: shared by all variants.
+#define SQHOI_FULLY_CONNECTED_REF_DECLARE(TIn, TOut)                                                   \
+  Status ValidateFullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant, \
+                                TensorView<const TIn> input, TensorView<const int8_t> weights,        \
+                                TensorView<const int32_t> bias, TensorView<TOut> output);             \
+  Status FullyConnected(const FullyConnectedParams& params, const FullyConnectedQuant& quant,         \
+                        TensorView<const TIn> input, TensorView<const int8_t> weights,                \
+                        TensorView<const int32_t> bias, TensorView<TOut> output);
+SQHOI_FULLY_CONNECTED_TYPES(SQHOI_FULLY_CONNECTED_REF_DECLARE)
+#undef SQHOI_FULLY_CONNECTED_REF_DECLARE
 
 }  // namespace sqhoi::ref

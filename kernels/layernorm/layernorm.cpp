@@ -47,10 +47,7 @@ Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNor
                    const ref::LayerNormDims& dims, const In* input, Out* output) {                            \
     return LayerNormDispatch<In, Out>(params, dims, input, output);                                           \
   }
-SQHOI_LAYERNORM_OVERLOAD(int8_t, int8_t)
-SQHOI_LAYERNORM_OVERLOAD(int16_t, int8_t)
-SQHOI_LAYERNORM_OVERLOAD(int8_t, int16_t)
-SQHOI_LAYERNORM_OVERLOAD(int16_t, int16_t)
+SQHOI_LAYERNORM_TYPES(SQHOI_LAYERNORM_OVERLOAD)
 #undef SQHOI_LAYERNORM_OVERLOAD
 
 }  // namespace sqhoi::kernels

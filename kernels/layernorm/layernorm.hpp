@@ -15,13 +15,10 @@ namespace sqhoi::kernels {
 // Scratch bytes LayerNorm needs on `variant`: none on any variant today.
 constexpr int64_t LayerNormScratchBytes(const ref::LayerNormDims& /*dims*/, KernelVariant /*variant*/) { return 0; }
 
-Status LayerNorm(const KernelContext& context, const ref::LayerNormParams& params, const ref::LayerNormDims& dims,
-                 const int8_t* input, int8_t* output);
-Status LayerNorm(const KernelContext& context, const ref::LayerNormParams& params, const ref::LayerNormDims& dims,
-                 const int16_t* input, int8_t* output);
-Status LayerNorm(const KernelContext& context, const ref::LayerNormParams& params, const ref::LayerNormDims& dims,
-                 const int8_t* input, int16_t* output);
-Status LayerNorm(const KernelContext& context, const ref::LayerNormParams& params, const ref::LayerNormDims& dims,
-                 const int16_t* input, int16_t* output);
+#define SQHOI_LAYERNORM_DECLARE(In, Out)                                                                       \
+  Status LayerNorm(const KernelContext& context, const ref::LayerNormParams& params,                           \
+                   const ref::LayerNormDims& dims, const In* input, Out* output);
+SQHOI_LAYERNORM_TYPES(SQHOI_LAYERNORM_DECLARE)
+#undef SQHOI_LAYERNORM_DECLARE
 
 }  // namespace sqhoi::kernels

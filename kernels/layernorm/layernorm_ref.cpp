@@ -84,21 +84,11 @@ Status LayerNormImpl(const LayerNormParams& params, const LayerNormDims& dims, c
 
 }  // namespace
 
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int8_t* input,
-                 int8_t* output) {
-  return LayerNormImpl(params, dims, input, output);
-}
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int16_t* input,
-                 int8_t* output) {
-  return LayerNormImpl(params, dims, input, output);
-}
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int8_t* input,
-                 int16_t* output) {
-  return LayerNormImpl(params, dims, input, output);
-}
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int16_t* input,
-                 int16_t* output) {
-  return LayerNormImpl(params, dims, input, output);
-}
+#define SQHOI_LAYERNORM_REF_DEFINE(In, Out)                                                                  \
+  Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const In* input, Out* output) { \
+    return LayerNormImpl(params, dims, input, output);                                                       \
+  }
+SQHOI_LAYERNORM_TYPES(SQHOI_LAYERNORM_REF_DEFINE)
+#undef SQHOI_LAYERNORM_REF_DEFINE
 
 }  // namespace sqhoi::ref

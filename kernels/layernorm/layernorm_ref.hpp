@@ -38,13 +38,14 @@ struct LayerNormDims {
 Status ValidateLayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const void* input,
                          const void* output);
 
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int8_t* input,
-                 int8_t* output);
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int16_t* input,
-                 int8_t* output);
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int8_t* input,
-                 int16_t* output);
-Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const int16_t* input,
-                 int16_t* output);
+// The (input, output) element types every LayerNorm overload comes in: int8
+// or int16 each way. The reference and the dispatch (layernorm.hpp) stamp
+// their overloads from it.
+#define SQHOI_LAYERNORM_TYPES(X) X(int8_t, int8_t) X(int16_t, int8_t) X(int8_t, int16_t) X(int16_t, int16_t)
+
+#define SQHOI_LAYERNORM_REF_DECLARE(In, Out) \
+  Status LayerNorm(const LayerNormParams& params, const LayerNormDims& dims, const In* input, Out* output);
+SQHOI_LAYERNORM_TYPES(SQHOI_LAYERNORM_REF_DECLARE)
+#undef SQHOI_LAYERNORM_REF_DECLARE
 
 }  // namespace sqhoi::ref

@@ -81,12 +81,7 @@ Status MatMulAB(const KernelContext& context, const MatMulShape& shape, const Ma
   template Status MatMulAB<TA, TC>(const KernelContext&, const MatMulShape&, const MatMulQuant&,          \
                                    const MatrixSlices<const TA>&, const MatrixSlices<const int8_t>&,       \
                                    const MatrixSlices<TC>&);
-SQHOI_INSTANTIATE_MATMUL(int8_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(int8_t, int16_t)
-SQHOI_INSTANTIATE_MATMUL(uint8_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(uint8_t, int16_t)
-SQHOI_INSTANTIATE_MATMUL(int16_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(int16_t, int16_t)
+SQHOI_MATMUL_TYPES(SQHOI_INSTANTIATE_MATMUL)
 #undef SQHOI_INSTANTIATE_MATMUL
 
 }  // namespace sqhoi::kernels

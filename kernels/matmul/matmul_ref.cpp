@@ -91,12 +91,7 @@ Status MatMulAB(const MatMulShape& shape, const MatMulQuant& quant, const Matrix
                                     const MatrixSlices<const int8_t>&, const MatrixSlices<TC>&);           \
   template Status MatMulAB<TA, TC>(const MatMulShape&, const MatMulQuant&, const MatrixSlices<const TA>&,  \
                                    const MatrixSlices<const int8_t>&, const MatrixSlices<TC>&);
-SQHOI_INSTANTIATE_MATMUL(int8_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(int8_t, int16_t)
-SQHOI_INSTANTIATE_MATMUL(uint8_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(uint8_t, int16_t)
-SQHOI_INSTANTIATE_MATMUL(int16_t, int8_t)
-SQHOI_INSTANTIATE_MATMUL(int16_t, int16_t)
+SQHOI_MATMUL_TYPES(SQHOI_INSTANTIATE_MATMUL)
 #undef SQHOI_INSTANTIATE_MATMUL
 
 }  // namespace sqhoi::ref

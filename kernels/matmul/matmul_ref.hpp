@@ -48,6 +48,12 @@ struct MatMulQuant {
   ActivationRange activation;
 };
 
+// The (A, C) element types MatMulABt / MatMulAB are instantiated for (B is
+// always int8): int8, uint8 (softmax probabilities) or int16 A, each to int8
+// or int16 C; the reference and the dispatch (matmul.hpp) instantiate this list.
+#define SQHOI_MATMUL_TYPES(X) \
+  X(int8_t, int8_t) X(int8_t, int16_t) X(uint8_t, int8_t) X(uint8_t, int16_t) X(int16_t, int8_t) X(int16_t, int16_t)
+
 // Every check of MatMulABt (b_transposed) / MatMulAB without computing: the
 // one validation the variants of kernels/kernels.hpp share.
 template <typename TA, typename TC>

@@ -15,26 +15,20 @@ namespace sqhoi::kernels {
 // Scratch bytes MaxPool2d / GlobalAveragePool need on `variant`: none.
 constexpr int64_t PoolScratchBytes(KernelVariant /*variant*/) { return 0; }
 
-inline Status MaxPool2d(const KernelContext& /*context*/, const ref::MaxPool2dParams& params,
-                        TensorView<const int8_t> input, TensorView<int8_t> output) {
-  return ref::MaxPool2d(params, input, output);
-}
-inline Status MaxPool2d(const KernelContext& /*context*/, const ref::MaxPool2dParams& params,
-                        TensorView<const int16_t> input, TensorView<int16_t> output) {
-  return ref::MaxPool2d(params, input, output);
-}
+#define SQHOI_MAX_POOL_FORWARD(T)                                                                          \
+  inline Status MaxPool2d(const KernelContext& /*context*/, const ref::MaxPool2dParams& params,            \
+                          TensorView<const T> input, TensorView<T> output) {                               \
+    return ref::MaxPool2d(params, input, output);                                                          \
+  }
+SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_FORWARD)
+#undef SQHOI_MAX_POOL_FORWARD
 
-inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,
-                                TensorView<const int8_t> input, TensorView<int8_t> output) {
-  return ref::GlobalAveragePool(quant, input, output);
-}
-inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,
-                                TensorView<const int16_t> input, TensorView<int16_t> output) {
-  return ref::GlobalAveragePool(quant, input, output);
-}
-inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,
-                                TensorView<const int16_t> input, TensorView<int8_t> output) {
-  return ref::GlobalAveragePool(quant, input, output);
-}
+#define SQHOI_GLOBAL_AVERAGE_POOL_FORWARD(TIn, TOut)                                                       \
+  inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,           \
+                                  TensorView<const TIn> input, TensorView<TOut> output) {                  \
+    return ref::GlobalAveragePool(quant, input, output);                                                   \
+  }
+SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_FORWARD)
+#undef SQHOI_GLOBAL_AVERAGE_POOL_FORWARD
 
 }  // namespace sqhoi::kernels

@@ -94,20 +94,18 @@ Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, Tenso
 
 }  // namespace
 
-Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int8_t> input, TensorView<int8_t> output) {
-  return MaxPool2dT(params, input, output);
-}
-Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int16_t> input, TensorView<int16_t> output) {
-  return MaxPool2dT(params, input, output);
-}
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int8_t> input, TensorView<int8_t> output) {
-  return GlobalAveragePoolT(quant, input, output);
-}
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input, TensorView<int16_t> output) {
-  return GlobalAveragePoolT(quant, input, output);
-}
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input, TensorView<int8_t> output) {
-  return GlobalAveragePoolT(quant, input, output);
-}
+#define SQHOI_MAX_POOL_REF_DEFINE(T)                                                                 \
+  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) { \
+    return MaxPool2dT(params, input, output);                                                        \
+  }
+SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DEFINE)
+#undef SQHOI_MAX_POOL_REF_DEFINE
+
+#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE(TIn, TOut)                                                        \
+  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) { \
+    return GlobalAveragePoolT(quant, input, output);                                                       \
+  }
+SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE)
+#undef SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE
 
 }  // namespace sqhoi::ref

@@ -35,10 +35,15 @@ struct MaxPool2dParams {
   ActivationRange activation;
 };
 
-Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int8_t> input,
-                 TensorView<int8_t> output);
-Status MaxPool2d(const MaxPool2dParams& params, TensorView<const int16_t> input,
-                 TensorView<int16_t> output);
+// The element types each pooling overload comes in (the reference and the
+// dispatch, pool.hpp, stamp their overloads from these lists).
+#define SQHOI_MAX_POOL_TYPES(X) X(int8_t) X(int16_t)
+#define SQHOI_GLOBAL_AVERAGE_POOL_TYPES(X) X(int8_t, int8_t) X(int16_t, int16_t) X(int16_t, int8_t)
+
+#define SQHOI_MAX_POOL_REF_DECLARE(T) \
+  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output);
+SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DECLARE)
+#undef SQHOI_MAX_POOL_REF_DECLARE
 
 struct MeanQuant {
   int32_t input_zero_point = 0;
@@ -46,11 +51,9 @@ struct MeanQuant {
   Requantizer scale;  // s_in / s_out
 };
 
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int8_t> input,
-                         TensorView<int8_t> output);
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input,
-                         TensorView<int16_t> output);
-Status GlobalAveragePool(const MeanQuant& quant, TensorView<const int16_t> input,
-                         TensorView<int8_t> output);
+#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE(TIn, TOut) \
+  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output);
+SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE)
+#undef SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE
 
 }  // namespace sqhoi::ref

@@ -62,12 +62,7 @@ bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantiz
                  const ref::SoftmaxDims& dims, const In* input, Out* output) {                               \
     return SoftmaxDispatch<In, Out>(context, params, mask, dims, input, output);                             \
   }
-SQHOI_SOFTMAX_OVERLOAD(int8_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int16_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int32_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int8_t, uint8_t)
-SQHOI_SOFTMAX_OVERLOAD(int16_t, uint8_t)
-SQHOI_SOFTMAX_OVERLOAD(int32_t, uint8_t)
+SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_OVERLOAD)
 #undef SQHOI_SOFTMAX_OVERLOAD
 
 }  // namespace sqhoi::kernels

@@ -16,18 +16,11 @@ namespace sqhoi::kernels {
 // Scratch bytes Softmax needs on `variant` (0: the reference runs).
 int64_t SoftmaxScratchBytes(const ref::SoftmaxDims& dims, KernelVariant variant);
 
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int8_t* input, int16_t* output);
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int16_t* input, int16_t* output);
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int32_t* input, int16_t* output);
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int8_t* input, uint8_t* output);
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int16_t* input, uint8_t* output);
-Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
-               const ref::SoftmaxDims& dims, const int32_t* input, uint8_t* output);
+#define SQHOI_SOFTMAX_DECLARE(In, Out)                                                                         \
+  Status Softmax(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask, \
+                 const ref::SoftmaxDims& dims, const In* input, Out* output);
+SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_DECLARE)
+#undef SQHOI_SOFTMAX_DECLARE
 
 // Test hook for the softmax variants: the exp of each logit difference
 // (diff <= 0, |diff| <= 2^32) exactly as the active variant computes it;

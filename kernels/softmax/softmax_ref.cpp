@@ -94,9 +94,10 @@ Status ValidateSoftmax(const SoftmaxParams& params, const SoftmaxMask& mask, con
 
 namespace {
 
-template <typename In, typename Out, int kOutFracBits>
+template <typename In, typename Out>
 Status SoftmaxImpl(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
                    const In* input, Out* output) {
+  constexpr int kOutFracBits = sizeof(Out) == 1 ? kSoftmaxU8OutputFracBits : kSoftmaxS16OutputFracBits;
   SQHOI_RETURN_IF_ERROR(ValidateSoftmax(params, mask, dims, input, output));
   const Requantizer& s = params.logit_scale;
   for (int32_t b = 0; b < dims.batches; ++b) {
@@ -111,33 +112,12 @@ Status SoftmaxImpl(const SoftmaxParams& params, const SoftmaxMask& mask, const S
 
 }  // namespace
 
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int8_t* input, int16_t* output) {
-  return SoftmaxImpl<int8_t, int16_t, kSoftmaxS16OutputFracBits>(params, mask, dims, input, output);
-}
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int16_t* input, int16_t* output) {
-  return SoftmaxImpl<int16_t, int16_t, kSoftmaxS16OutputFracBits>(params, mask, dims, input,
-                                                                  output);
-}
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int32_t* input, int16_t* output) {
-  return SoftmaxImpl<int32_t, int16_t, kSoftmaxS16OutputFracBits>(params, mask, dims, input,
-                                                                  output);
-}
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int8_t* input, uint8_t* output) {
-  return SoftmaxImpl<int8_t, uint8_t, kSoftmaxU8OutputFracBits>(params, mask, dims, input, output);
-}
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int16_t* input, uint8_t* output) {
-  return SoftmaxImpl<int16_t, uint8_t, kSoftmaxU8OutputFracBits>(params, mask, dims, input,
-                                                                 output);
-}
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int32_t* input, uint8_t* output) {
-  return SoftmaxImpl<int32_t, uint8_t, kSoftmaxU8OutputFracBits>(params, mask, dims, input,
-                                                                 output);
-}
+#define SQHOI_SOFTMAX_REF_DEFINE(In, Out)                                                        \
+  Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims, \
+                 const In* input, Out* output) {                                                \
+    return SoftmaxImpl<In, Out>(params, mask, dims, input, output);                             \
+  }
+SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_REF_DEFINE)
+#undef SQHOI_SOFTMAX_REF_DEFINE
 
 }  // namespace sqhoi::ref

@@ -46,17 +46,16 @@ struct SoftmaxDims {
 Status ValidateSoftmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
                        const void* input, const void* output);
 
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int8_t* input, int16_t* output);
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int16_t* input, int16_t* output);
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int32_t* input, int16_t* output);
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int8_t* input, uint8_t* output);
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int16_t* input, uint8_t* output);
-Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims,
-               const int32_t* input, uint8_t* output);
+// The (input, output) element types every Softmax overload comes in: int8,
+// int16 or int32 scores to int16 or uint8 probabilities. The reference and
+// the dispatch (softmax.hpp) stamp their overloads from it.
+#define SQHOI_SOFTMAX_TYPES(X) \
+  X(int8_t, int16_t) X(int16_t, int16_t) X(int32_t, int16_t) X(int8_t, uint8_t) X(int16_t, uint8_t) X(int32_t, uint8_t)
+
+#define SQHOI_SOFTMAX_REF_DECLARE(In, Out)                                                       \
+  Status Softmax(const SoftmaxParams& params, const SoftmaxMask& mask, const SoftmaxDims& dims, \
+                 const In* input, Out* output);
+SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_REF_DECLARE)
+#undef SQHOI_SOFTMAX_REF_DECLARE
 
 }  // namespace sqhoi::ref
