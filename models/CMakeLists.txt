@@ -27,7 +27,14 @@ endif()
 
 set(SQHOI_CALIBRATION "synthetic:8" CACHE STRING "Calibration clips of the built packages")
 
-sqhoi_add_model(TARGET sqhoi_model_edge NAME edge
+# A firmware build's packages are cortex-m55 packages: only the scalar
+# reference runs there, so the arena holds no SIMD kernel scratch.
+set(platform_target)
+if(SQHOI_FIRMWARE)
+  set(platform_target CODEGEN_TARGET cortex-m55)
+endif()
+
+sqhoi_add_model(TARGET sqhoi_model_edge NAME edge ${platform_target}
   CHECKPOINT ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
   CONFIG ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
   CALIBRATION ${SQHOI_CALIBRATION})

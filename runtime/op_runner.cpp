@@ -320,45 +320,67 @@ Status RunOp(const Plan& p, const Op& op, uint8_t* arena, int32_t valid, const O
                  });
 }
 
+namespace {
+
+// What every op's ScratchBytes gets besides its params (like RunArgs).
+struct ScratchArgs {
+  const Plan& plan;
+  kernels::KernelVariant variant;
+  int32_t tasks;  // parallel conv tasks to plan a slice for
+};
+
+kernels::ActivationType TypeOf(const Plan& p, int16_t t) {
+  return Wide(p, t) ? kernels::ActivationType::kInt16 : kernels::ActivationType::kInt8;
+}
+
+int64_t ScratchBytes(const ConvOp& c, const ScratchArgs& a) {
+  const Plan& p = a.plan;
+  const int64_t one = kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
+                                                        TypeOf(p, c.input), a.variant);  // packed or not: the max
+  // A task's slice never exceeds the whole range's (the kernels round each slice up).
+  return a.tasks > 1 && one > 0 ? int64_t{a.tasks} * kernels::RoundUpScratch(one) : one;
+}
+
+int64_t ScratchBytes(const LinearOp& l, const ScratchArgs& a) {
+  const Plan& p = a.plan;
+  const TensorDesc& in = p.tensors[l.input];
+  const Shape& w = p.tensors[l.weights].shape;
+  // An int16 head runs packed only from packed weights (an x86-avx512vnni package).
+  if (Wide(p, l.input) || (Wide(p, l.output) && !Packed(p, l.weights)))
+    return kernels::FullyConnectedScratchBytes(w, TypeOf(p, l.input), a.variant);
+  return kernels::FullyConnectedPackedScratchBytes(MakeShape(Rows(in), Cols(in)), w, a.variant);  // or unpacked
+}
+
+int64_t ScratchBytes(const AttentionOp& at, const ScratchArgs& a) {  // per head: q k^T, softmax, probs v
+  const Plan& p = a.plan;
+  const int32_t lq = Rows(p.tensors[at.q]), lk = Rows(p.tensors[at.k]), dh = Cols(p.tensors[at.q]) / at.heads;
+  const int64_t scores = kernels::MatMulABtScratchBytes({1, lq, lk, dh}, a.variant);
+  const int64_t softmax = kernels::SoftmaxScratchBytes({1, lq, lk}, a.variant);
+  const int64_t out = kernels::MatMulABScratchBytes({1, lq, dh, lk}, a.variant);
+  return scores > softmax ? (scores > out ? scores : out) : (softmax > out ? softmax : out);
+}
+
+int64_t ScratchBytes(const LayerNormOp& n, const ScratchArgs& a) {
+  const TensorDesc& in = a.plan.tensors[n.input];
+  return kernels::LayerNormScratchBytes({Rows(in), Cols(in)}, a.variant);
+}
+
+int64_t ScratchBytes(const AddOp&, const ScratchArgs& a) { return kernels::AddScratchBytes(a.variant); }
+int64_t ScratchBytes(const MaxPoolOp&, const ScratchArgs& a) { return kernels::PoolScratchBytes(a.variant); }
+int64_t ScratchBytes(const MeanRowsOp&, const ScratchArgs& a) { return kernels::PoolScratchBytes(a.variant); }
+// Reference only, in the op runner.
+int64_t ScratchBytes(const ConcatOp&, const ScratchArgs&) { return 0; }
+int64_t ScratchBytes(const LutOp&, const ScratchArgs&) { return 0; }
+
+}  // namespace
+
 int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v, int32_t tasks) {
-  using kernels::ActivationType;
-  const auto type = [&](int16_t t) { return Wide(p, t) ? ActivationType::kInt16 : ActivationType::kInt8; };
-  switch (op.kind) {
-    case OpKind::kConv: {
-      const ConvOp& c = p.convs[op.index];
-      const int64_t one = kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
-                                                            type(c.input), v);  // packed or not: the max
-      // A task's slice never exceeds the whole range's (the kernels round each slice up).
-      return tasks > 1 && one > 0 ? int64_t{tasks} * kernels::RoundUpScratch(one) : one;
-    }
-    case OpKind::kLinear: {
-      const LinearOp& l = p.linears[op.index];
-      const TensorDesc& in = p.tensors[l.input];
-      const Shape& w = p.tensors[l.weights].shape;
-      // An int16 head runs packed only from packed weights (an x86-avx512vnni package).
-      if (Wide(p, l.input) || (Wide(p, l.output) && !Packed(p, l.weights)))
-        return kernels::FullyConnectedScratchBytes(w, type(l.input), v);
-      return kernels::FullyConnectedPackedScratchBytes(MakeShape(Rows(in), Cols(in)), w, v);  // or unpacked
-    }
-    case OpKind::kAttention: {  // per head: scores = q k^T, softmax, probs v
-      const AttentionOp& a = p.attentions[op.index];
-      const int32_t lq = Rows(p.tensors[a.q]), lk = Rows(p.tensors[a.k]), dh = Cols(p.tensors[a.q]) / a.heads;
-      const int64_t scores = kernels::MatMulABtScratchBytes({1, lq, lk, dh}, v);
-      const int64_t softmax = kernels::SoftmaxScratchBytes({1, lq, lk}, v);
-      const int64_t out = kernels::MatMulABScratchBytes({1, lq, dh, lk}, v);
-      return scores > softmax ? (scores > out ? scores : out) : (softmax > out ? softmax : out);
-    }
-    case OpKind::kLayerNorm: {
-      const TensorDesc& in = p.tensors[p.layer_norms[op.index].input];
-      return kernels::LayerNormScratchBytes({Rows(in), Cols(in)}, v);
-    }
-    case OpKind::kAdd: return kernels::AddScratchBytes(v);
-    case OpKind::kMaxPool:
-    case OpKind::kMeanRows: return kernels::PoolScratchBytes(v);
-    case OpKind::kConcat:
-    case OpKind::kLut: return 0;  // reference only, in the op runner
-  }
-  return 0;
+  const ScratchArgs args{p, v, tasks};
+  return VisitOp(p, op, int64_t{0}, [&](const auto& params) -> int64_t {
+    static_assert(requires { { ScratchBytes(params, args) } -> std::same_as<int64_t>; },
+                  "every op kind of runtime/op_schema.hpp needs int64_t ScratchBytes(const Params&, const ScratchArgs&)");
+    return ScratchBytes(params, args);
+  });
 }
 
 }  // namespace sqhoi

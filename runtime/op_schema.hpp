@@ -21,10 +21,12 @@
 // Adding a field: one row in its list (then bump kPlanVersion). Emission,
 // the tensor-index checks (tensor roles) and the dataflow pick it up.
 // Adding an op kind: one row in SQHOI_OP_KINDS, its SQHOI_FIELDS_ list, plus
-//   Status CheckOp(const Plan&, const NewOp&)   (runtime/plan_check.cpp)
-//   Status Run(const NewOp&, const RunArgs&)    (runtime/op_runner.cpp)
-// (both are required: a kind without them does not compile), its kernel,
-// and its lowering in codegen/lower. See docs/plan.md for the semantics.
+//   Status CheckOp(const Plan&, const NewOp&)          (runtime/plan_check.cpp)
+//   Status Run(const NewOp&, const RunArgs&)           (runtime/op_runner.cpp)
+//   int64_t ScratchBytes(const NewOp&, const ScratchArgs&)   (op_runner.cpp)
+//   int64_t Macs(const NewOp&, const MacArgs&)   (tools/bench/sqhoi_bench/profile.cpp)
+// (all required: a kind without them does not compile), its kernel, and its
+// lowering in codegen/lower. See docs/plan.md for the semantics.
 #pragma once
 
 #include <cstdint>

@@ -63,7 +63,7 @@ enum class WeightLayout : uint8_t { kPlain, kVnni16x4 };
 
 // The kernels a package was built for (sqhoi-codegen --target; names, ISAs
 // and layouts in runtime/target.hpp).
-enum class Target : uint8_t { kPortable, kX86Avx2, kX86Avx512Vnni, kAarch64DotProd };
+enum class Target : uint8_t { kPortable, kX86Avx2, kX86Avx512Vnni, kAarch64DotProd, kCortexM55 };
 
 // Which keys a query may see (MaskSpec::kind); `valid` is the number of present frames.
 enum class MaskKind : uint8_t {

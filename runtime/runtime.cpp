@@ -60,6 +60,13 @@ Status Runtime::CheckImage(const ImageView& image) const {
 }
 
 Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
+  // The active variant may change after Init (SetKernelVariant); scratch is
+  // planned only for the variants the package's target runs.
+  const kernels::KernelVariant active = kernels::ActiveKernelVariant();
+  if ((FindTarget(plan_->target)->runs & VariantBit(active)) == 0)
+    return Status::Error(StatusCode::kFailedPrecondition,
+                         "runtime: the active kernel variant is not one the package's target plans scratch for",
+                         static_cast<int64_t>(plan_->target), static_cast<int64_t>(active));
   const OpResources resources{&parallel_};
   for (int32_t i = 0; i < ops.size; ++i) {
     if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);

@@ -704,17 +704,21 @@ class Lowerer {
   // ---- memory ----
   // Each op's kernel scratch (runtime OpScratchBytes): a "<op>.scratch" uint8
   // arena tensor live only at its step, so the memory plan shares scratch
-  // space between ops like any tensors. Sized for every KernelVariant: a
-  // portable package runs whichever variant the CPU picks.
+  // space between ops like any tensors. Sized for every variant the target
+  // runs (TargetInfo::runs: all of them for a portable package).
   void PlanScratch() {
+    const KernelVariantSet runs = FindTarget(opt_.target)->runs;
     std::vector<int64_t> need;  // per step, frame ops first (EmitOp's order)
     {
       const sqhoi::Plan view = p_.View();
       for (const std::vector<sqhoi::Op>* ops : {&p_.frame_ops, &p_.clip_ops})
         for (const sqhoi::Op& op : *ops) {
           int64_t bytes = 0;
-          for (int32_t v = 0; v < kernels::kKernelVariantCount; ++v)
-            bytes = std::max(bytes, OpScratchBytes(view, op, static_cast<kernels::KernelVariant>(v), opt_.threads));
+          for (int32_t v = 0; v < kernels::kKernelVariantCount; ++v) {
+            const auto variant = static_cast<kernels::KernelVariant>(v);
+            if ((runs & VariantBit(variant)) != 0)
+              bytes = std::max(bytes, OpScratchBytes(view, op, variant, opt_.threads));
+          }
           need.push_back(bytes);
         }
     }

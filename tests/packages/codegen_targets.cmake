@@ -2,10 +2,10 @@
 # simulation): each target's header names it; x86-avx512vnni packs every
 # int8-input conv / linear (kPackedWeightsBytes > 0) and its blob replaces the
 # plain weights (under 1.1x the portable blob, not about 2x); the plain-layout
-# targets (x86-avx2, aarch64-dotprod) have the portable blob byte for byte;
+# targets (x86-avx2, aarch64-dotprod, cortex-m55) have the portable blob byte for byte;
 # an unknown target is refused naming the choices.
 set(common --checkpoint ${CHECKPOINT} --config ${CONFIG} --calibration synthetic:2:5 --sim-clips 0 --name edge --quiet)
-foreach(target portable x86-avx512vnni x86-avx2 aarch64-dotprod)
+foreach(target portable x86-avx512vnni x86-avx2 aarch64-dotprod cortex-m55)
   file(REMOVE_RECURSE ${OUT}/${target})
   execute_process(COMMAND ${CODEGEN} ${common} --target ${target} --out ${OUT}/${target} RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
@@ -20,7 +20,7 @@ foreach(target portable x86-avx512vnni x86-avx2 aarch64-dotprod)
   set(packed_${target} ${CMAKE_MATCH_1})
   file(SIZE ${OUT}/${target}/edge_weights.bin size_${target})
 endforeach()
-foreach(target portable x86-avx2 aarch64-dotprod)
+foreach(target portable x86-avx2 aarch64-dotprod cortex-m55)
   if(NOT packed_${target} EQUAL 0)
     message(FATAL_ERROR "--target ${target}: kPackedWeightsBytes ${packed_${target}}, expected 0")
   endif()

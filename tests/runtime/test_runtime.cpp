@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "kernels/variant.hpp"
 #include "runtime/runtime.hpp"
 #include "tests/runtime/tiny_plan.hpp"
 
@@ -65,6 +66,25 @@ TEST(Runtime, InitRefusesACpuWithoutThePackageTargetsIsa) {
   EXPECT_FALSE(f.rt.initialized());
   f.tiny.plan.target = Target::kPortable;  // the portable target runs everywhere
   EXPECT_TRUE(f.Init().ok());
+}
+
+// A package's kernel scratch is planned for its target's variants only
+// (TargetInfo::runs): a cortex-m55 package (scalar reference) refuses to run
+// while a SIMD variant is active, naming why, and runs once scalar is.
+TEST(Runtime, RefusesAnActiveVariantThePackageTargetPlansNoScratchFor) {
+  Fixture f;
+  f.tiny.plan.target = Target::kCortexM55;
+  ASSERT_TRUE(f.Init().ok());  // its ISA is the scalar reference: every CPU has it
+  if (kernels::BestKernelVariant() != kernels::KernelVariant::kScalar) {
+    const Status s = f.Push(0);
+    EXPECT_EQ(s.code, StatusCode::kFailedPrecondition);
+    EXPECT_STREQ(s.message, "runtime: the active kernel variant is not one the package's target plans scratch for");
+    EXPECT_EQ(s.found, static_cast<int64_t>(kernels::BestKernelVariant()));
+  }
+  ASSERT_TRUE(kernels::SetKernelVariant(kernels::KernelVariant::kScalar).ok());
+  EXPECT_TRUE(f.Push(0).ok());
+  EXPECT_TRUE(f.rt.infer(&f.result).ok());
+  kernels::ResetKernelVariant();
 }
 
 TEST(Runtime, InferReadsTheLastTFramesOldestFirstAfterTheRingWraps) {

@@ -2,31 +2,49 @@
 
 #include <algorithm>
 #include <chrono>
+#include <concepts>
 #include <ctime>
 
 #include "runtime/op_runner.hpp"
 
 namespace sqhoi::bench {
 
+namespace {
+
+struct MacArgs {
+  const Plan& plan;
+  int32_t valid;  // present frames (attention masks)
+  const Shape& shape(int16_t t) const { return plan.tensors[t].shape; }
+};
+
+int64_t Macs(const ConvOp& c, const MacArgs& a) {
+  const Shape& w = a.shape(c.weights);  // [C_out, K_h, K_w, C_in]
+  return a.shape(c.output).elements() * w[1] * w[2] * w[3];
+}
+int64_t Macs(const LinearOp& l, const MacArgs& a) {
+  return a.shape(l.output).elements() * a.shape(l.weights)[1];  // rows*out * in
+}
+int64_t Macs(const AttentionOp& at, const MacArgs& a) {
+  const Shape &q = a.shape(at.q), &k = a.shape(at.k);
+  return 2 * int64_t{q[0]} * VisibleKeys(at.mask, a.valid, k[0]) * q[1];
+}
+// No multiply-accumulate work (elementwise, pooling, data movement).
+int64_t Macs(const MaxPoolOp&, const MacArgs&) { return 0; }
+int64_t Macs(const AddOp&, const MacArgs&) { return 0; }
+int64_t Macs(const MeanRowsOp&, const MacArgs&) { return 0; }
+int64_t Macs(const LayerNormOp&, const MacArgs&) { return 0; }
+int64_t Macs(const ConcatOp&, const MacArgs&) { return 0; }
+int64_t Macs(const LutOp&, const MacArgs&) { return 0; }
+
+}  // namespace
+
 int64_t OpMacs(const Plan& plan, const Op& op, int32_t valid) {
-  const auto shape = [&](int16_t t) { return plan.tensors[t].shape; };
-  switch (op.kind) {
-    case OpKind::kConv: {
-      const ConvOp& c = plan.convs[op.index];
-      const Shape w = shape(c.weights);  // [C_out, K_h, K_w, C_in]
-      return shape(c.output).elements() * w[1] * w[2] * w[3];
-    }
-    case OpKind::kLinear: {
-      const LinearOp& l = plan.linears[op.index];
-      return shape(l.output).elements() * shape(l.weights)[1];  // rows*out * in
-    }
-    case OpKind::kAttention: {
-      const AttentionOp& a = plan.attentions[op.index];
-      const Shape q = shape(a.q), k = shape(a.k);
-      return 2 * int64_t{q[0]} * VisibleKeys(a.mask, valid, k[0]) * q[1];
-    }
-    default: return 0;
-  }
+  const MacArgs args{plan, valid};
+  return VisitOp(plan, op, int64_t{0}, [&](const auto& params) -> int64_t {
+    static_assert(requires { { Macs(params, args) } -> std::same_as<int64_t>; },
+                  "every op kind of runtime/op_schema.hpp needs int64_t Macs(const Params&, const MacArgs&)");
+    return Macs(params, args);
+  });
 }
 
 Stats Summarize(std::vector<double> samples) {
