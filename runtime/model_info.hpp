@@ -22,7 +22,7 @@ struct ModelInfo {
   const char* const* action_names = nullptr;  // [actions], "verb noun"
   const char* const* verb_names = nullptr;    // [verbs]
   const char* const* noun_names = nullptr;    // [nouns]
-  const int32_t* action_verb_noun = nullptr;  // [actions][2]: the action's verb, noun
+  const int32_t (*action_verb_noun)[2] = nullptr;  // [actions]: the action's verb, noun
 };
 
 // Class i's name, or "?" for an index outside the table (e.g. -1 before infer).
@@ -34,10 +34,10 @@ constexpr const char* VerbName(const ModelInfo& m, int32_t v) { return ClassName
 constexpr const char* NounName(const ModelInfo& m, int32_t n) { return ClassName(m.noun_names, m.nouns, n); }
 // The verb / noun an action is made of (-1 outside the table).
 constexpr int32_t ActionVerb(const ModelInfo& m, int32_t a) {
-  return m.action_verb_noun != nullptr && a >= 0 && a < m.actions ? m.action_verb_noun[2 * a] : -1;
+  return m.action_verb_noun != nullptr && a >= 0 && a < m.actions ? m.action_verb_noun[a][0] : -1;
 }
 constexpr int32_t ActionNoun(const ModelInfo& m, int32_t a) {
-  return m.action_verb_noun != nullptr && a >= 0 && a < m.actions ? m.action_verb_noun[2 * a + 1] : -1;
+  return m.action_verb_noun != nullptr && a >= 0 && a < m.actions ? m.action_verb_noun[a][1] : -1;
 }
 
 }  // namespace sqhoi

@@ -136,7 +136,7 @@ std::string RenderMetadata(const Package& p, const PackageMetadata& m) {
     << "    .action_names = kActionNames,\n"
     << "    .verb_names = kVerbNames,\n"
     << "    .noun_names = kNounNames,\n"
-    << "    .action_verb_noun = &kActionVerbNoun[0][0],\n"
+    << "    .action_verb_noun = kActionVerbNoun,\n"
     << "};\n\n";
   return o.str();
 }

@@ -29,6 +29,13 @@ function(sqhoi_add_package_tests)
               -P ${SQHOI_PACKAGE_TESTS_DIR}/run_project.cmake)
     set_tests_properties(package_budget_fails_the_build PROPERTIES FIXTURES_REQUIRED sqhoi_host_install
       TIMEOUT 300 LABELS package)
+    # Within budget, with sqhoi_add_bench: the project's own sqhoi-bench times its package.
+    add_test(NAME package_bench_for_a_user_package
+      COMMAND ${CMAKE_COMMAND} -DSOURCE=${SQHOI_PACKAGE_TESTS_DIR}/budget -DBUILD=${work}/bench
+              "-DARGS=-Dsqhoi_DIR=${prefix}/lib/cmake/sqhoi|-DFIXTURE_DIR=${PROJECT_SOURCE_DIR}/tests/fixtures/edge|-DMAX_ARENA=1000000|-DMAX_FLASH=100000000|-DBENCH=ON|-DCMAKE_BUILD_TYPE=Release"
+              -DEXPECT=pass -DRUN_TESTS=ON -P ${SQHOI_PACKAGE_TESTS_DIR}/run_project.cmake)
+    set_tests_properties(package_bench_for_a_user_package PROPERTIES FIXTURES_REQUIRED sqhoi_host_install
+      TIMEOUT 300 LABELS package)
     return()
   endif()
 
@@ -47,7 +54,7 @@ function(sqhoi_add_package_tests)
       COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/cross/consumer -DBUILD=${work}/no_tools
               "-DARGS=-DCMAKE_TOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE}|-Dsqhoi_DIR=${prefix}/lib/cmake/sqhoi|-DSQHOI_TRAINED_EDGE_DIR=${PROJECT_SOURCE_DIR}/models/trained/edge"
               -DEXPECT=configure_error
-              "-DREGEX=no host sqhoi-(codegen|synth)\\. +It runs on the build host.*sqhoiTools_DIR"
+              "-DREGEX=no host sqhoi-(codegen|synth)\\..*It runs on the build host.*sqhoiTools_DIR"
               -P ${SQHOI_PACKAGE_TESTS_DIR}/run_project.cmake)
     set_tests_properties(package_without_host_tools_says_so PROPERTIES FIXTURES_REQUIRED sqhoi_cross_install
       LABELS package)

@@ -66,7 +66,7 @@ constexpr const char* kActions[] = {"grab book", "place milk", "place cup"};
 constexpr int32_t kTable[3][2] = {{0, 0}, {1, 1}, {1, 2}};
 constexpr sqhoi::ModelInfo kInfo = {.package = "tiny", .actions = 3, .verbs = 2, .nouns = 3,
                                     .action_names = kActions, .verb_names = kVerbs, .noun_names = kNouns,
-                                    .action_verb_noun = &kTable[0][0]};
+                                    .action_verb_noun = kTable};
 
 TEST(ModelInfo, LooksUpNamesAndTheActionTable) {
   static_assert(sqhoi::ActionVerb(kInfo, 2) == 1 && sqhoi::ActionNoun(kInfo, 2) == 2);
