@@ -67,6 +67,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake ${CMAKE_CURRENT_BINA
   ${PROJECT_SOURCE_DIR}/cmake/sqhoi_add_model.cmake ${PROJECT_SOURCE_DIR}/cmake/sqhoi_package_memory.cmake
   DESTINATION ${SQHOI_CMAKE_DIR})
 
+# sqhoi-bench's sources, for sqhoi_add_bench() in a project on this install.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/tools/bench/sqhoi_bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/bench/tools/bench/sqhoi_bench
+  FILES_MATCHING PATTERN "*.cpp" PATTERN "*.hpp" PATTERN "plot.cpp" EXCLUDE)
+install(FILES ${PROJECT_SOURCE_DIR}/tools/common/std_thread_parallel_for.hpp
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/bench/tools/common)
+
 # The host tools (desktop builds): programs, their data, and their package.
 if(TARGET sqhoi-codegen AND TARGET sqhoi-synth)
   set_target_properties(sqhoi-codegen PROPERTIES EXPORT_NAME codegen)
