@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -187,9 +189,26 @@ int Run(int argc, char** argv) {
   const FloatExecutor executor(graph);
   auto source = OpenClipSource(calibration, config.frames, config.image_size);
   if (!quiet) std::fprintf(stderr, "sqhoi-codegen: calibrating '%s' on %s\n", name.c_str(), source->Describe().c_str());
+  // Progress: clips done, elapsed, and an ETA where the clip count is known up
+  // front (synthetic:N; a directory of one clip per file, as sqhoi-synth writes).
+  int64_t expected_clips = 0;
+  if (calibration.rfind("synthetic:", 0) == 0) {
+    expected_clips = std::atoll(calibration.c_str() + 10);
+  } else if (std::error_code ec; std::filesystem::is_directory(calibration, ec)) {
+    for (const auto& e : std::filesystem::directory_iterator(calibration, ec))
+      if (e.is_regular_file() && e.path().extension() == ".safetensors") ++expected_clips;
+  }
+  const auto calibration_start = std::chrono::steady_clock::now();
   CalibrationStats stats;
   const Observations obs = Calibrate(executor, *source, &stats, [&](int64_t clips) {
-    if (!quiet) std::fprintf(stderr, "  calibration clip %lld done\n", static_cast<long long>(clips));
+    if (quiet) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - calibration_start).count();
+    if (expected_clips >= clips)
+      std::fprintf(stderr, "  calibration clip %lld/%lld done, %.1f s, ETA %.0f s\n", static_cast<long long>(clips),
+                   static_cast<long long>(expected_clips), s,
+                   s / static_cast<double>(clips) * static_cast<double>(expected_clips - clips));
+    else
+      std::fprintf(stderr, "  calibration clip %lld done, %.1f s\n", static_cast<long long>(clips), s);
   });
 
   LowerOptions options;

@@ -195,7 +195,14 @@ void WriteLatencyPlot(const std::string& path, const std::vector<double>& push_m
     cv::putText(img, series[si].name, {left + 10 + 190 * si, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, series[si].color, 1,
                 cv::LINE_AA);
   }
-  cv::putText(img, "frame", {w / 2 - 20, h - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // x ticks: about 5 frame numbers along the axis.
+  const size_t x_step = std::max<size_t>(1, (n + 4) / 5);
+  for (size_t i = 0; i < n; i += x_step) {
+    cv::line(img, {px(i), h - bottom}, {px(i), h - bottom + 4}, cv::Scalar(0, 0, 0));
+    cv::putText(img, std::to_string(i), {px(i) - 6, h - bottom + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "frame", {w / 2 - 20, h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, "ms", {8, top - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
 }
@@ -226,7 +233,8 @@ int main(int argc, char** argv) {
   app.add_option("--video", video, "any video file OpenCV reads instead (centre square, resized)");
   app.add_option("--frames", frames, "frames to stream (default: the whole clip; video: T)")->check(CLI::Range(0, 1000000));
   app.add_option("--overlay", overlay_dir,
-                 "write frame_NNN.png overlays, strip.png and latency.png (predicted superquadric and hands) into DIR");
+                 "write frame_NNN.png overlays, overlay.avi (the same frames, MJPEG, 10 fps), strip.png and latency.png "
+                 "(predicted superquadric and hands) into DIR");
   app.add_option("--overlay-scale", overlay_scale, "overlay upscaling factor")->check(CLI::Range(1, 16));
   CLI11_PARSE(app, argc, argv);
 
@@ -288,6 +296,10 @@ int main(int argc, char** argv) {
     if (!overlay_dir.empty()) std::filesystem::create_directories(overlay_dir);
     std::vector<double> push_ms, infer_ms, geo_ms;
     std::vector<cv::Mat> strip;
+    // The overlays as a video too (OpenCV's own MJPEG AVI writer: no codec library needed), 10 fps.
+    cv::VideoWriter video_out;
+    const std::string video_path =
+        overlay_dir.empty() ? "" : (std::filesystem::path(overlay_dir) / "overlay.avi").string();
     const int stride = std::max(1, frames / 8);
     std::vector<uint8_t> rgb;
     for (int f = 0; f < frames; ++f) {
@@ -333,6 +345,11 @@ int main(int argc, char** argv) {
         const std::string path = (std::filesystem::path(overlay_dir) / name).string();
         if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write overlay " + path);
         if (f % stride == stride - 1) strip.push_back(img);
+        if (!video_out.isOpened() &&
+            !video_out.open(video_path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+                            img.size()))
+          throw std::runtime_error("cannot write the overlay video " + video_path + " (OpenCV MJPEG writer)");
+        video_out.write(img);
       }
     }
     std::printf("latency over %d frames: push_frame p50 %.3f p90 %.3f max %.3f ms; infer p50 %.3f p90 %.3f max %.3f ms; "
@@ -354,8 +371,9 @@ int main(int argc, char** argv) {
       const std::string plot_path = (std::filesystem::path(overlay_dir) / "latency.png").string();
       if (!cv::imwrite(strip_path, row)) throw std::runtime_error("cannot write " + strip_path);
       WriteLatencyPlot(plot_path, push_ms, infer_ms);
-      std::printf("overlays: %s/frame_000.png .. frame_%03d.png, %s, %s\n", overlay_dir.c_str(), frames - 1,
-                  strip_path.c_str(), plot_path.c_str());
+      video_out.release();
+      std::printf("overlays: %s/frame_000.png .. frame_%03d.png, %s, %s, video %s\n", overlay_dir.c_str(), frames - 1,
+                  strip_path.c_str(), plot_path.c_str(), video_path.c_str());
     }
     return 0;
   } catch (const std::exception& ex) {

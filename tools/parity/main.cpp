@@ -251,6 +251,8 @@ int main(int argc, char** argv) {
 
     if (!json_path.empty()) {
       nlohmann::ordered_json j;
+      j["tool"] = "sqhoi-parity";
+      j["schema"] = 1;  // bump when a field changes meaning or goes (docs/parity.md)
       j["model"] = model;
       j["checkpoint"] = checkpoint;
       j["clips"] = r.clip_names;

@@ -1,7 +1,9 @@
 #include "tools/parity/parity.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <memory>
@@ -196,6 +198,19 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
   int64_t label_joints = 0;
 
   task.by_noun.resize(static_cast<size_t>(c.nouns));
+  // Progress with an ETA on stderr for long runs (10 clips or more), about every 5 s.
+  const auto start = std::chrono::steady_clock::now();
+  double last_report = 0;
+  size_t done = 0;
+  const auto progress = [&] {
+    ++done;
+    if (clips.size() < 10) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (s - last_report < 5.0 && done != clips.size()) return;
+    last_report = s;
+    const double eta = s / static_cast<double>(done) * static_cast<double>(clips.size() - done);
+    std::fprintf(stderr, "sqhoi-parity: %zu/%zu clips, %.0f s, ETA %.0f s\n", done, clips.size(), s, eta);
+  };
   for (const Clip& clip : clips) {
     if (clip.height != c.image_height || clip.width != c.image_width || clip.frames != c.frames)
       throw std::runtime_error("parity: clip " + clip.name + " does not match the model's T and image size");
@@ -323,6 +338,7 @@ ParityReport RunParity(const std::string& model, const codegen::Graph& graph, co
       }
     }
     ++e.clips;
+    progress();
   }
   if (e.clips > 0) {
     for (int h = 0; h < 3; ++h) e.logit_cosine_mean[h] /= e.clips;

@@ -72,7 +72,8 @@ int RunDataset(const std::string& config_path, const std::string& out, uint64_t 
                      {"verb", e.verb}, {"noun", e.noun}, {"test", e.test}});
     if ((i + 1) % 50 == 0 || i + 1 == plan.size()) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "sqhoi-synth: %zu/%zu clips (%.1f s)\n", i + 1, plan.size(), s);
+      const double eta = s / static_cast<double>(i + 1) * static_cast<double>(plan.size() - i - 1);
+      std::fprintf(stderr, "sqhoi-synth: %zu/%zu clips (%.1f s, ETA %.0f s)\n", i + 1, plan.size(), s, eta);
     }
   }
   const nlohmann::json source = {{"config", config.name}, {"seed", std::to_string(seed)},
