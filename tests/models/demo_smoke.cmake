@@ -1,5 +1,5 @@
 # sqhoi-demo on the trained package for 6 frames: exit 0, the per-frame table
-# printed, and every overlay file written and non-empty.
+# printed, and every overlay file (PNGs, the overlay video) written and non-empty.
 file(REMOVE_RECURSE ${DIR})
 execute_process(COMMAND ${DEMO} --frames 6 --overlay ${DIR} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -8,7 +8,7 @@ endif()
 if(NOT out MATCHES "true action: " OR NOT out MATCHES "latency over 6 frames")
   message(FATAL_ERROR "sqhoi-demo output lacks the true action or the latency line:\n${out}")
 endif()
-foreach(f frame_000.png frame_005.png strip.png latency.png)
+foreach(f frame_000.png frame_005.png overlay.avi strip.png latency.png)
   if(NOT EXISTS ${DIR}/${f})
     message(FATAL_ERROR "sqhoi-demo did not write ${DIR}/${f}")
   endif()
