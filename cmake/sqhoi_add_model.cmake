@@ -146,8 +146,10 @@ endfunction()
 # plan object's code + tables, from the target's `size`; RAM: the arena, ring
 # included). Runs before the archiver, so a package over its MAX_FLASH_BYTES /
 # MAX_ARENA_BYTES budget fails the build (and fails again on the next build).
-set(_SQHOI_PACKAGE_MEMORY_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/sqhoi_package_memory.cmake)
 function(_sqhoi_package_memory_check target out name max_flash max_arena)
+  # (CMAKE_CURRENT_FUNCTION_LIST_DIR: this file's directory also when a parent
+  # project of add_subdirectory(sqhoi) calls it, where sqhoi's variables are not visible.)
+  set(script ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/sqhoi_package_memory.cmake)
   # CMake has no CMAKE_SIZE: the binutils `size` beside the archiver (arm-none-eabi-ar -> arm-none-eabi-size).
   get_filename_component(ar_name "${CMAKE_AR}" NAME)
   get_filename_component(ar_dir "${CMAKE_AR}" DIRECTORY)
@@ -161,7 +163,7 @@ function(_sqhoi_package_memory_check target out name max_flash max_arena)
     COMMAND ${CMAKE_COMMAND} -DSIZE=${SQHOI_SIZE_${size_name}} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:${target}>,|>"
             -DHEADER=${out}/${name}_model.hpp -DNAME=${name} -DLIB=${target} -DOUT=${out}/${name}_memory.txt
             -DSYSTEM=${CMAKE_SYSTEM_NAME}/${CMAKE_SYSTEM_PROCESSOR}
-            -DMAX_FLASH=${max_flash} -DMAX_ARENA=${max_arena} -P ${_SQHOI_PACKAGE_MEMORY_SCRIPT}
+            -DMAX_FLASH=${max_flash} -DMAX_ARENA=${max_arena} -P ${script}
     VERBATIM)
 endfunction()
 
@@ -210,18 +212,25 @@ endfunction()
 # translations. The geometric decoder's branch outputs (attention out_proj, FFN
 # fc2) join its int16 stream (up to 4e4) in int16 too: float-vs-int8 object
 # Chamfer 19.5 -> 10.6 mm on S0.
-set(SQHOI_TRAINED_RECIPE_OBSERVER minmax)
-set(SQHOI_TRAINED_RECIPE_INT16_STREAMS all)
-set(_linears hand_mlp.fc3 theta_raw)
-foreach(layer 0 1)
-  foreach(linear self_attn.out_proj cross_attn.out_proj ffn.fc2)
-    list(APPEND _linears geo_decoder.layers.${layer}.${linear})
+# sqhoi_trained_recipe() sets SQHOI_TRAINED_RECIPE_{OBSERVER,INT16_STREAMS,
+# INT16_LINEARS,CALIBRATION_SEED,CALIBRATION_PER_ACTION} in the caller's scope (a
+# macro: sqhoi_add_trained_model calls it too, so a parent project of
+# add_subdirectory(sqhoi), which does not see sqhoi's variables, gets the recipe).
+macro(sqhoi_trained_recipe)
+  set(SQHOI_TRAINED_RECIPE_OBSERVER minmax)
+  set(SQHOI_TRAINED_RECIPE_INT16_STREAMS all)
+  set(_sqhoi_linears hand_mlp.fc3 theta_raw)
+  foreach(_sqhoi_layer 0 1)
+    foreach(_sqhoi_linear self_attn.out_proj cross_attn.out_proj ffn.fc2)
+      list(APPEND _sqhoi_linears geo_decoder.layers.${_sqhoi_layer}.${_sqhoi_linear})
+    endforeach()
   endforeach()
-endforeach()
-string(REPLACE ";" "," SQHOI_TRAINED_RECIPE_INT16_LINEARS "${_linears}")
-unset(_linears)
-set(SQHOI_TRAINED_RECIPE_CALIBRATION_SEED 7)
-set(SQHOI_TRAINED_RECIPE_CALIBRATION_PER_ACTION 1)
+  string(REPLACE ";" "," SQHOI_TRAINED_RECIPE_INT16_LINEARS "${_sqhoi_linears}")
+  unset(_sqhoi_linears)
+  set(SQHOI_TRAINED_RECIPE_CALIBRATION_SEED 7)
+  set(SQHOI_TRAINED_RECIPE_CALIBRATION_PER_ACTION 1)
+endmacro()
+sqhoi_trained_recipe()
 
 # sqhoi_add_trained_model(TARGET <lib> CHECKPOINT_DIR <dir> [NAME <name>] [INT16_BACKBONE]
 #                         [OBSERVER ..] [INT16_STREAMS ..] [INT16_LINEARS ..] [NO_SPLIT_TOKEN_ROWS]
@@ -246,6 +255,7 @@ function(sqhoi_add_trained_model)
       message(FATAL_ERROR "sqhoi_add_trained_model(${T_TARGET}): no ${T_CHECKPOINT_DIR}/${file}")
     endif()
   endforeach()
+  sqhoi_trained_recipe()
   foreach(option OBSERVER INT16_STREAMS INT16_LINEARS CALIBRATION_PER_ACTION)
     if(NOT T_${option})
       set(T_${option} ${SQHOI_TRAINED_RECIPE_${option}})
@@ -270,11 +280,14 @@ endfunction()
 
 # sqhoi-bench's sources: the source tree's tools/bench (sqhoi's own build or
 # add_subdirectory), else the installed copy in <prefix>/share/sqhoi/bench.
-if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/../tools/bench/sqhoi_bench/main.cpp)
-  get_filename_component(_SQHOI_BENCH_ROOT ${CMAKE_CURRENT_LIST_DIR}/.. ABSOLUTE)
-else()
-  get_filename_component(_SQHOI_BENCH_ROOT ${CMAKE_CURRENT_LIST_DIR}/../../../share/sqhoi/bench ABSOLUTE)
-endif()
+function(_sqhoi_bench_root out)
+  if(EXISTS ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../tools/bench/sqhoi_bench/main.cpp)
+    get_filename_component(root ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/.. ABSOLUTE)
+  else()
+    get_filename_component(root ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../../../share/sqhoi/bench ABSOLUTE)
+  endif()
+  set(${out} ${root} PARENT_SCOPE)
+endfunction()
 
 # sqhoi_bench_models_source(<out .cpp> <package lib>...): the table of linked
 # packages sqhoi-bench's FindBenchPackage reads (tools/bench/sqhoi_bench/bench_models.hpp).
@@ -339,7 +352,8 @@ function(sqhoi_add_bench)
     message(FATAL_ERROR "sqhoi_add_bench(${B_TARGET}): sqhoi-bench needs an OS (threads, a clock); "
                         "${CMAKE_SYSTEM_PROCESSOR} bare metal has none")
   endif()
-  set(src ${_SQHOI_BENCH_ROOT}/tools/bench/sqhoi_bench)
+  _sqhoi_bench_root(root)
+  set(src ${root}/tools/bench/sqhoi_bench)
   if(NOT EXISTS ${src}/main.cpp)
     message(FATAL_ERROR "sqhoi_add_bench(${B_TARGET}): no sqhoi-bench sources at ${src}")
   endif()
@@ -348,7 +362,7 @@ function(sqhoi_add_bench)
   find_package(Threads REQUIRED)
   add_executable(${B_TARGET} ${src}/main.cpp ${src}/plot_stub.cpp ${src}/profile.cpp ${src}/peak.cpp
                  ${src}/report.cpp ${models_cpp})
-  target_include_directories(${B_TARGET} PRIVATE ${_SQHOI_BENCH_ROOT})
+  target_include_directories(${B_TARGET} PRIVATE ${root})
   target_link_libraries(${B_TARGET} PRIVATE ${B_PACKAGES} sqhoi::runtime sqhoi::kernels Threads::Threads)
   target_compile_features(${B_TARGET} PRIVATE cxx_std_20)
 endfunction()
