@@ -20,12 +20,23 @@ struct Status {
   const char* message = "ok";  // static storage, never owned
   int64_t expected = 0;
   int64_t found = 0;
+  // An error about one op of a plan (ValidatePlan, Runtime): the op's
+  // position in the plan's op lists (frame ops first, then clip ops) and its
+  // name, which the plan owns (its names table); -1 / nullptr otherwise.
+  int32_t op = -1;
+  const char* op_name = nullptr;
 
   constexpr bool ok() const { return code == StatusCode::kOk; }
   static constexpr Status Ok() { return {}; }
   static constexpr Status Error(StatusCode c, const char* msg, int64_t expected = 0,
                                 int64_t found = 0) {
     return {c, msg, expected, found};
+  }
+  // This error, naming the plan op it is about.
+  constexpr Status AtOp(int32_t position, const char* name) const {
+    Status s = *this;
+    s.op = position, s.op_name = name;
+    return s;
   }
 };
 

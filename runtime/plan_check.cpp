@@ -1,8 +1,10 @@
 #include "runtime/plan_check.hpp"
 
-#include "runtime/target.hpp"
-
+#include <cfloat>
 #include <concepts>
+
+#include "kernels/layernorm/layernorm_ref.hpp"
+#include "runtime/target.hpp"
 
 namespace sqhoi {
 namespace {
@@ -12,6 +14,60 @@ constexpr Status Invalid(const char* msg, int64_t expected = 0, int64_t found = 
 }
 
 bool ValidDType(DType t) { return DTypeBytes(t) != 0; }
+
+inline constexpr int64_t kMaxTensorElements = int64_t{1} << 40;
+
+// [offset, offset + bytes) inside [0, limit), without overflow for any int64 values.
+bool InRange(int64_t offset, int64_t bytes, int64_t limit) {
+  return offset >= 0 && bytes >= 0 && bytes <= limit && offset <= limit - bytes;
+}
+
+// The value range of an activation dtype (int32: the full range).
+struct ValueRange {
+  int64_t min, max;
+};
+constexpr ValueRange RangeOf(DType t) {
+  switch (t) {
+    case DType::kInt8: return {-128, 127};
+    case DType::kUInt8: return {0, 255};
+    case DType::kInt16: return {-32768, 32767};
+    default: return {INT32_MIN, INT32_MAX};
+  }
+}
+constexpr bool Within(int64_t v, ValueRange r) { return v >= r.min && v <= r.max; }
+
+// A requantizer as QuantizeMultiplier makes it: multiplier 0 (a zero scale)
+// or in [2^30, 2^31), shift in [-31, 30]. `signed_multiplier`: the
+// multiplier may carry a sign (LayerNorm's gamma), |multiplier| >= 2^30.
+constexpr bool ValidRequant(const Requantizer& r, bool signed_multiplier = false) {
+  const int64_t m = r.multiplier;
+  const bool magnitude = m == 0 || m >= (int64_t{1} << 30) || (signed_multiplier && m <= -(int64_t{1} << 30));
+  return magnitude && r.shift >= -31 && r.shift <= 30;
+}
+Status CheckRequant(const Requantizer& r, const char* what) {
+  if (!ValidRequant(r)) return Invalid(what, int64_t{1} << 30, r.multiplier);
+  return Status::Ok();
+}
+
+// `n` requantizers at a blob offset (range checked first), each valid.
+Status CheckRequantTable(const Plan& p, int64_t offset, int64_t n, bool signed_multiplier, const char* what) {
+  if (!InRange(offset, n * int64_t{sizeof(Requantizer)}, p.blob_bytes) || offset % 4 != 0)
+    return Invalid(what, p.blob_bytes, offset);
+  for (int64_t i = 0; i < n; ++i) {
+    Requantizer r;
+    const uint8_t* at = p.blob + offset + i * int64_t{sizeof(Requantizer)};
+    for (size_t b = 0; b < sizeof(Requantizer); ++b) reinterpret_cast<uint8_t*>(&r)[b] = at[b];  // any alignment
+    if (!ValidRequant(r, signed_multiplier)) return Invalid(what, i, r.multiplier);  // expected = the entry
+  }
+  return Status::Ok();
+}
+
+// A fused activation clamp inside the output's dtype, min <= max.
+Status CheckAct(const ActRange& a, DType output, const char* what) {
+  if (a.min > a.max || !Within(a.min, RangeOf(output)) || !Within(a.max, RangeOf(output)))
+    return Invalid(what, a.min, a.max);
+  return Status::Ok();
+}
 
 // Weights in a packed layout: the plan's target's layout, int8 in the blob,
 // 64-byte aligned, exactly the layout's bytes for the shape.
@@ -33,8 +89,12 @@ Status CheckPackedTensor(const Plan& p, const TensorDesc& t) {
 Status CheckTensor(const Plan& p, const TensorDesc& t) {
   if (!ValidDType(t.dtype)) return Invalid("plan: tensor dtype unknown");
   if (t.shape.rank < 1 || t.shape.rank > kMaxRank) return Invalid("plan: tensor rank not in 1..4", 1, t.shape.rank);
-  for (int i = 0; i < t.shape.rank; ++i)
+  int64_t elements = 1;
+  for (int i = 0; i < t.shape.rank; ++i) {
     if (t.shape.dims[i] <= 0) return Invalid("plan: tensor dimension not positive", 1, t.shape.dims[i]);
+    if (elements > kMaxTensorElements / t.shape.dims[i]) return Invalid("plan: tensor elements above 2^40", kMaxTensorElements, t.shape.dims[i]);
+    elements *= t.shape.dims[i];
+  }
   if (t.layout != WeightLayout::kPlain) {
     SQHOI_RETURN_IF_ERROR(CheckPackedTensor(p, t));
   } else if (t.bytes != t.shape.elements() * DTypeBytes(t.dtype)) {
@@ -44,9 +104,10 @@ Status CheckTensor(const Plan& p, const TensorDesc& t) {
   if (t.offset < 0 || t.offset % DTypeBytes(t.dtype) != 0) return Invalid("plan: tensor offset not aligned to its dtype", 0, t.offset);
   const int64_t limit = t.region == Region::kArena ? p.arena_bytes : p.blob_bytes;
   if (t.region != Region::kArena && t.region != Region::kBlob) return Invalid("plan: tensor region unknown");
-  if (t.offset + t.bytes > limit) return Invalid("plan: tensor outside its region", limit, t.offset + t.bytes);
+  if (!InRange(t.offset, t.bytes, limit)) return Invalid("plan: tensor outside its region", limit, t.offset);
   if (t.name < 0 || (t.name > 0 && t.name >= p.names_bytes)) return Invalid("plan: tensor name offset outside names", p.names_bytes, t.name);
-  if (!(t.q.scale > 0.0f)) return Invalid("plan: tensor scale not positive");
+  if (!(t.q.scale > 0.0f) || !(t.q.scale <= FLT_MAX)) return Invalid("plan: tensor scale not positive and finite");
+  if (!Within(t.q.zero_point, RangeOf(t.dtype))) return Invalid("plan: tensor zero point outside its dtype", 0, t.q.zero_point);
   return Status::Ok();
 }
 
@@ -93,7 +154,7 @@ Status CheckBias(const Plan& p, int16_t bias, int64_t n, const char* what) {
 }
 
 Status CheckBlobRange(const Plan& p, int64_t offset, int64_t bytes, const char* what) {
-  if (offset < 0 || offset % 4 != 0 || offset + bytes > p.blob_bytes) return Invalid(what, p.blob_bytes, offset + bytes);
+  if (offset % 4 != 0 || !InRange(offset, bytes, p.blob_bytes)) return Invalid(what, p.blob_bytes, offset);
   return Status::Ok();
 }
 
@@ -109,6 +170,9 @@ Status CheckConvResidual(const Plan& p, const ConvOp& c) {
     return Invalid("conv: residual left_shift not in 0..24", 20, c.residual_left_shift);
   if (out.dtype == DType::kInt16 ? c.conv_zero_point != 0 : (c.conv_zero_point < -128 || c.conv_zero_point > 127))
     return Invalid("conv: conv_zero_point outside int8 (or not 0 for an int16 output)", 0, c.conv_zero_point);
+  SQHOI_RETURN_IF_ERROR(CheckRequant(c.conv_scale, "conv: residual conv_scale multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckRequant(c.residual_scale, "conv: residual_scale multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckRequant(c.sum_scale, "conv: residual sum_scale multiplier or shift invalid"));
   const auto overlap = [](const TensorDesc& a, const TensorDesc& b) {
     return a.region == b.region && a.offset < b.offset + b.bytes && b.offset < a.offset + a.bytes;
   };
@@ -134,14 +198,16 @@ Status CheckOp(const Plan& p, const ConvOp& c) {
   if (w[3] != in[2]) return Invalid("conv: weight input channels", in[2], w[3]);
   if (out[2] != w[0]) return Invalid("conv: output channels", w[0], out[2]);
   SQHOI_RETURN_IF_ERROR(CheckBias(p, c.bias, w[0], "conv: bias index or length"));
-  if (c.pad_values_offset != -1 && (c.pad_values_offset < 0 || c.pad_values_offset + in[2] > p.blob_bytes))
-    return Invalid("conv: pad values outside blob", p.blob_bytes, c.pad_values_offset + in[2]);
+  if (c.pad_values_offset != -1 && !InRange(c.pad_values_offset, in[2], p.blob_bytes))
+    return Invalid("conv: pad values outside blob", p.blob_bytes, c.pad_values_offset);
   if (c.stride_h < 1 || c.stride_w < 1 || c.pad_top < 0 || c.pad_left < 0) return Invalid("conv: stride or padding");
   if (c.pad_top >= w[1] || c.pad_left >= w[2]) return Invalid("conv: padding not below kernel size");
   // PyTorch's symmetric padding: out = (in + 2 pad - kernel) / stride + 1.
   if (out[0] != (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1) return Invalid("conv: output height", (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1, out[0]);
   if (out[1] != (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1) return Invalid("conv: output width", (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1, out[1]);
-  SQHOI_RETURN_IF_ERROR(CheckBlobRange(p, c.requant_offset, int64_t{w[0]} * 8, "conv: requantizers outside blob"));
+  SQHOI_RETURN_IF_ERROR(CheckRequantTable(p, c.requant_offset, w[0], false,
+                                          "conv: requantizers outside blob, or an entry's multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckAct(c.act, T(p, c.output).dtype, "conv: activation range outside the output dtype or min > max"));
   return CheckConvResidual(p, c);
 }
 
@@ -172,7 +238,10 @@ Status CheckOp(const Plan& p, const AddOp& a) {
   if (T(p, a.input1).shape.elements() != n) return Invalid("add: input1 elements", n, T(p, a.input1).shape.elements());
   if (T(p, a.input2).shape.elements() != n) return Invalid("add: input2 elements", n, T(p, a.input2).shape.elements());
   if (a.left_shift < 0 || a.left_shift > 24) return Invalid("add: left_shift not in 0..24", 20, a.left_shift);
-  return Status::Ok();
+  SQHOI_RETURN_IF_ERROR(CheckRequant(a.input1_scale, "add: input1_scale multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckRequant(a.input2_scale, "add: input2_scale multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckRequant(a.output_scale, "add: output_scale multiplier or shift invalid"));
+  return CheckAct(a.act, out, "add: activation range outside the output dtype or min > max");
 }
 
 Status CheckOp(const Plan& p, const MeanRowsOp& m) {
@@ -182,7 +251,7 @@ Status CheckOp(const Plan& p, const MeanRowsOp& m) {
     return Invalid("mean: an int8 input needs an int8 output");
   if (T(p, m.output).shape.elements() != Cols(T(p, m.input)))
     return Invalid("mean: output length != input columns", Cols(T(p, m.input)), T(p, m.output).shape.elements());
-  return Status::Ok();
+  return CheckRequant(m.scale, "mean: scale multiplier or shift invalid");
 }
 
 Status CheckOp(const Plan& p, const LinearOp& l) {
@@ -197,7 +266,9 @@ Status CheckOp(const Plan& p, const LinearOp& l) {
   if (Cols(T(p, l.output)) != w[0]) return Invalid("linear: output width", w[0], Cols(T(p, l.output)));
   if (Rows(T(p, l.output)) != Rows(T(p, l.input))) return Invalid("linear: rows", Rows(T(p, l.input)), Rows(T(p, l.output)));
   SQHOI_RETURN_IF_ERROR(CheckBias(p, l.bias, w[0], "linear: bias index or length"));
-  return CheckBlobRange(p, l.requant_offset, int64_t{w[0]} * 8, "linear: requantizers outside blob");
+  SQHOI_RETURN_IF_ERROR(CheckRequantTable(p, l.requant_offset, w[0], false,
+                                          "linear: requantizers outside blob, or an entry's multiplier or shift invalid"));
+  return CheckAct(l.act, T(p, l.output).dtype, "linear: activation range outside the output dtype or min > max");
 }
 
 Status CheckOp(const Plan& p, const LayerNormOp& l) {
@@ -205,9 +276,11 @@ Status CheckOp(const Plan& p, const LayerNormOp& l) {
   SQHOI_RETURN_IF_ERROR(CheckIndex(p, l.output, true, DType::kInt8, "layer_norm: output index"));
   const int64_t cols = Cols(T(p, l.input));
   if (!(T(p, l.output).shape == T(p, l.input).shape)) return Invalid("layer_norm: output shape != input shape");
-  SQHOI_RETURN_IF_ERROR(CheckBlobRange(p, l.channel_scale_offset, cols * 8, "layer_norm: channel scales outside blob"));
+  if (cols > ref::kLayerNormMaxChannels) return Invalid("layer_norm: too many channels", ref::kLayerNormMaxChannels, cols);
+  SQHOI_RETURN_IF_ERROR(CheckRequantTable(p, l.channel_scale_offset, cols, true,
+                                          "layer_norm: channel scales outside blob, or an entry's multiplier or shift invalid"));
   SQHOI_RETURN_IF_ERROR(CheckBlobRange(p, l.channel_bias_offset, cols * 4, "layer_norm: channel biases outside blob"));
-  if (l.eps_term < 0) return Invalid("layer_norm: negative eps_term", 0, l.eps_term);
+  if (l.eps_term < 0 || l.eps_term > (int64_t{1} << 62)) return Invalid("layer_norm: eps_term not in [0, 2^62]", 0, l.eps_term);
   if (l.gamma != kNoTensor && (l.gamma < 0 || l.gamma >= p.tensors.size || T(p, l.gamma).offset != l.channel_scale_offset))
     return Invalid("layer_norm: gamma tensor is not the channel scale entry", l.channel_scale_offset, l.gamma);
   if (l.beta != kNoTensor && (l.beta < 0 || l.beta >= p.tensors.size || T(p, l.beta).offset != l.channel_bias_offset))
@@ -236,6 +309,16 @@ Status CheckOp(const Plan& p, const AttentionOp& a) {
   if (a.mask.kind > MaskKind::kSegmentPadding) return Invalid("attention: mask kind unknown");
   if (a.mask.offset < 0 || a.mask.window < 1) return Invalid("attention: mask offset or window");
   if (a.mask.kind == MaskKind::kBlock && a.mask.offset != 0) return Invalid("attention: block mask needs offset 0", 0, a.mask.offset);
+  if (a.mask.offset > Rows(k) || a.mask.window > Rows(k))
+    return Invalid("attention: mask offset or window above the key count", Rows(k), a.mask.offset > Rows(k) ? a.mask.offset : a.mask.window);
+  if (!Within(a.score_zero_point, RangeOf(a.scores)) || (a.scores == DType::kInt16 && a.score_zero_point != 0))
+    return Invalid("attention: score_zero_point outside the scores dtype (int16 scores: 0)", 0, a.score_zero_point);
+  SQHOI_RETURN_IF_ERROR(CheckRequant(a.score_scale, "attention: score_scale multiplier or shift invalid"));
+  SQHOI_RETURN_IF_ERROR(CheckRequant(a.output_scale, "attention: output_scale multiplier or shift invalid"));
+  const Requantizer& ls = a.softmax_logit_scale;
+  if (ls.multiplier < (int32_t{1} << 30) || !ValidRequant(ls))  // QuantizeMultiplier of a positive scale
+    return Invalid("attention: softmax_logit_scale needs multiplier in [2^30, 2^31) and shift in [-31, 30]",
+                   int64_t{1} << 30, ls.multiplier);
   return Status::Ok();
 }
 
@@ -248,6 +331,7 @@ Status CheckOp(const Plan& p, const ConcatOp& c) {
   for (int i = 0; i < used; ++i) {
     SQHOI_RETURN_IF_ERROR(wide ? CheckIndex8or16(p, c.inputs[i], false, "concat: input index")
                                : CheckIndex(p, c.inputs[i], false, DType::kInt8, "concat: input index"));
+    SQHOI_RETURN_IF_ERROR(CheckRequant(c.input_scales[i], "concat: an input scale's multiplier or shift invalid"));
     total += T(p, c.inputs[i]).shape.elements();
   }
   for (int i = used; i < kConcatMaxInputs; ++i)
@@ -265,7 +349,7 @@ Status CheckOp(const Plan& p, const LutOp& l) {
   if (T(p, l.output).shape.elements() != T(p, l.input).shape.elements()) return Invalid("lut: output elements != input");
   if (l.channels < 1 || Cols(T(p, l.input)) % l.channels != 0 || (l.channels > 1 && Cols(T(p, l.input)) != l.channels))
     return Invalid("lut: channels must be 1 or the last dimension", Cols(T(p, l.input)), l.channels);
-  if (l.table_offset < 0 || l.table_offset + int64_t{l.channels} * 256 > p.blob_bytes) return Invalid("lut: table outside blob");
+  if (!InRange(l.table_offset, int64_t{l.channels} * 256, p.blob_bytes)) return Invalid("lut: table outside blob", p.blob_bytes, l.table_offset);
   return Status::Ok();
 }
 
@@ -298,34 +382,53 @@ Status CheckFields(const Plan& p, const Row& row) {
   return status;
 }
 
-// Every row of T's table: its schema's field checks, then its kind's CheckOp.
+// One row of T's table: its schema's field checks, then its kind's CheckOp.
 template <typename T>
-Status CheckTable(const Plan& p, const Table<T>& table) {
-  static_assert(requires(const T& row) { { CheckOp(p, row) } -> std::same_as<Status>; },
+Status CheckRow(const Plan& p, const T& row) {
+  static_assert(requires { { CheckOp(p, row) } -> std::same_as<Status>; },
                 "every op kind of runtime/op_schema.hpp needs Status CheckOp(const Plan&, const Params&)");
-  if (table.size < 0 || (table.size > 0 && table.data == nullptr)) return Invalid("plan: op table missing");
-  for (int32_t i = 0; i < table.size; ++i) {
-    SQHOI_RETURN_IF_ERROR(CheckFields(p, table[i]));
-    SQHOI_RETURN_IF_ERROR(CheckOp(p, table[i]));
-  }
-  return Status::Ok();
+  SQHOI_RETURN_IF_ERROR(CheckFields(p, row));
+  return CheckOp(p, row);
 }
 
 int32_t TableSize(const Plan& p, OpKind kind) {
   return VisitOpKind(kind, -1, [&]<typename T>(KindTag<T>) { return PlanTable<T>(p).size; });
 }
 
-Status CheckOps(const Plan& p, const Table<Op>& ops) {
+// Each kind's table present. With `rows`, every row checked too, also one
+// no op runs (CheckOps has already named the op of any row an op runs).
+Status CheckTables(const Plan& p, bool rows) {
+  Status status = Status::Ok();
+  ForEachOpKind([&]<typename T>(KindTag<T>) {
+    const Table<T>& table = PlanTable<T>(p);
+    if (status.ok() && (table.size < 0 || (table.size > 0 && table.data == nullptr)))
+      status = Invalid("plan: op table missing", 0, static_cast<int64_t>(OpTraits<T>::kind));
+    for (int32_t i = 0; rows && status.ok() && i < table.size; ++i) status = CheckRow(p, table[i]);
+  });
+  return status;
+}
+
+// Each op of a list (`first` = its position in frame ops then clip ops) and
+// the row it runs; an error names the op (Status::AtOp).
+Status CheckOps(const Plan& p, const Table<Op>& ops, int32_t first) {
   if (ops.size < 0 || (ops.size > 0 && ops.data == nullptr)) return Invalid("plan: op list missing");
   for (int32_t i = 0; i < ops.size; ++i) {
-    const int32_t n = TableSize(p, ops[i].kind);
-    if (n < 0) return Invalid("plan: op kind unknown", 0, i);
-    if (ops[i].index < 0 || ops[i].index >= n) return Invalid("plan: op index outside its kind's table", n, ops[i].index);
-    SQHOI_RETURN_IF_ERROR(CheckFields(p, ops[i]));  // scratch: an arena tensor
-    if (ops[i].scratch == kNoTensor) continue;  // the ring check keeps a scratch tensor off the ring
-    SQHOI_RETURN_IF_ERROR(CheckIndex(p, ops[i].scratch, true, DType::kUInt8, "plan: op scratch index (arena uint8)"));
-    if (T(p, ops[i].scratch).offset % kPlanAlignment != 0)
-      return Invalid("plan: op scratch not 64-byte aligned", 0, T(p, ops[i].scratch).offset);
+    const Op& op = ops[i];
+    const auto at = [&](const Status& s) {
+      const bool named = op.name >= 0 && op.name < p.names_bytes;
+      return s.AtOp(first + i, named ? p.names + op.name : nullptr);
+    };
+    const int32_t n = TableSize(p, op.kind);
+    if (n < 0) return at(Invalid("plan: op kind unknown", 0, static_cast<int64_t>(op.kind)));
+    if (op.index < 0 || op.index >= n) return at(Invalid("plan: op index outside its kind's table", n, op.index));
+    Status s = CheckFields(p, op);  // scratch: an arena tensor
+    if (s.ok() && op.scratch != kNoTensor) {
+      s = CheckIndex(p, op.scratch, true, DType::kUInt8, "plan: op scratch index (arena uint8)");
+      if (s.ok() && T(p, op.scratch).offset % kPlanAlignment != 0)
+        s = Invalid("plan: op scratch not 64-byte aligned", 0, T(p, op.scratch).offset);
+    }
+    if (s.ok()) s = VisitOp(p, op, Invalid("plan: op kind unknown"), [&](const auto& row) { return CheckRow(p, row); });
+    if (!s.ok()) return at(s);
   }
   return Status::Ok();
 }
@@ -368,8 +471,10 @@ Status CheckRing(const Plan& p) {
   const int64_t feature_bytes = p.frame_output >= 0 && p.frame_output < p.tensors.size ? T(p, p.frame_output).bytes : 0;
   if (p.ring_slot_bytes < feature_bytes || p.ring_slot_bytes < p.config.d_model)
     return Invalid("plan: ring slot bytes below the frame feature's bytes", feature_bytes, p.ring_slot_bytes);
+  if (p.ring_slot_bytes > p.arena_bytes / p.config.frames)  // frames >= 1 (ValidatePlan)
+    return Invalid("plan: ring outside the arena", p.arena_bytes, p.ring_slot_bytes);
   const int64_t ring_bytes = int64_t{p.config.frames} * p.ring_slot_bytes;
-  if (p.ring_offset + ring_bytes > p.arena_bytes) return Invalid("plan: ring outside the arena", p.arena_bytes, p.ring_offset + ring_bytes);
+  if (!InRange(p.ring_offset, ring_bytes, p.arena_bytes)) return Invalid("plan: ring outside the arena", p.arena_bytes, p.ring_offset);
   for (int32_t i = 0; i < p.tensors.size; ++i) {
     const TensorDesc& t = p.tensors[i];
     if (t.region == Region::kArena && Overlap(t.offset, t.bytes, p.ring_offset, ring_bytes))
@@ -393,18 +498,16 @@ Status ValidatePlan(const Plan& p) {
   if (p.arena_bytes < 0 || p.blob_bytes < 0) return Invalid("plan: negative arena or blob size");
   if (p.blob_bytes > 0 && p.blob == nullptr) return Invalid("plan: blob missing");
   if (p.names_bytes < 0 || (p.names_bytes > 0 && p.names == nullptr)) return Invalid("plan: names missing");
+  if (p.names_bytes > 0 && p.names[p.names_bytes - 1] != '\0') return Invalid("plan: names not NUL-terminated");
   if (p.tensors.size < 1 || p.tensors.data == nullptr || p.tensors.size > 32767) return Invalid("plan: tensor table missing or too large");
   for (int32_t i = 0; i < p.tensors.size; ++i) {
     const Status s = CheckTensor(p, p.tensors[i]);
     if (!s.ok()) return Status::Error(s.code, s.message, s.expected, i);  // found = tensor index
   }
-  Status tables = Status::Ok();
-  ForEachOpKind([&]<typename T>(KindTag<T>) {
-    if (tables.ok()) tables = CheckTable(p, PlanTable<T>(p));
-  });
-  SQHOI_RETURN_IF_ERROR(tables);
-  SQHOI_RETURN_IF_ERROR(CheckOps(p, p.frame_ops));
-  SQHOI_RETURN_IF_ERROR(CheckOps(p, p.clip_ops));
+  SQHOI_RETURN_IF_ERROR(CheckTables(p, false));
+  SQHOI_RETURN_IF_ERROR(CheckOps(p, p.frame_ops, 0));
+  SQHOI_RETURN_IF_ERROR(CheckOps(p, p.clip_ops, p.frame_ops.size));
+  SQHOI_RETURN_IF_ERROR(CheckTables(p, true));
   SQHOI_RETURN_IF_ERROR(CheckIo(p));
   return CheckRing(p);
 }

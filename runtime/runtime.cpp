@@ -70,7 +70,8 @@ Status Runtime::RunOps(const Table<Op>& ops, int32_t valid, bool clip_plan) {
   const OpResources resources{&parallel_};
   for (int32_t i = 0; i < ops.size; ++i) {
     if (observer_.before_op != nullptr) observer_.before_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
-    SQHOI_RETURN_IF_ERROR(RunOp(*plan_, ops[i], arena_, valid, resources));
+    const Status s = RunOp(*plan_, ops[i], arena_, valid, resources);
+    if (!s.ok()) return s.AtOp((clip_plan ? plan_->frame_ops.size : 0) + i, PlanName(*plan_, ops[i].name));
     if (observer_.after_op != nullptr) observer_.after_op(observer_.context, *plan_, ops[i], clip_plan, arena_);
   }
   return Status::Ok();

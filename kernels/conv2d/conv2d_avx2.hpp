@@ -86,10 +86,7 @@ struct Avx2 {
       }
       alignas(32) int32_t lanes[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), x);
-      if (out16 != nullptr)
-        for (int32_t i = 0; i < n; ++i) out16[c + i] = static_cast<int16_t>(lanes[i]);
-      else
-        for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
+      StoreClampedLanes(lanes, n, c, out, out16);
     }
   }
 };

@@ -68,6 +68,16 @@ struct ResidualAdd {  // TFLite ADD of the conv result (input1) and `input` (inp
   const int16_t* input16 = nullptr;  // instead of input: an int16 residual (int16 output, left_shift 15)
 };
 
+// Stores n int32 lanes (already clamped to the output type's range) at
+// column c of the output row: int16 where out16 is set, else int8. The
+// tail store of the 128-bit-lane epilogues (AVX2, NEON).
+inline void StoreClampedLanes(const int32_t* lanes, int32_t n, int32_t c, int8_t* out, int16_t* out16) {
+  if (out16 != nullptr)
+    for (int32_t i = 0; i < n; ++i) out16[c + i] = static_cast<int16_t>(lanes[i]);
+  else
+    for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
+}
+
 struct ConvJob {
   const int8_t* input = nullptr;  // NHWC
   // Instead of input: int16 activations (16x8, zero point 0, no pad_values);

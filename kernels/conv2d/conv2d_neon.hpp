@@ -55,10 +55,7 @@ struct NeonEpilogue {
       }
       int32_t lanes[4];
       vst1q_s32(lanes, x);
-      if (out16 != nullptr)
-        for (int32_t i = 0; i < n; ++i) out16[c + i] = static_cast<int16_t>(lanes[i]);
-      else
-        for (int32_t i = 0; i < n; ++i) out[c + i] = static_cast<int8_t>(lanes[i]);
+      StoreClampedLanes(lanes, n, c, out, out16);
     }
   }
 };

@@ -8,13 +8,6 @@
 namespace sqhoi::kernels {
 namespace {
 
-template <typename T>
-constexpr simd::MatElem ElemOf() {
-  if constexpr (std::is_same_v<T, int8_t>) return simd::MatElem::kInt8;
-  if constexpr (std::is_same_v<T, uint8_t>) return simd::MatElem::kUInt8;
-  return simd::MatElem::kInt16;
-}
-
 bool SimdFits(bool b_transposed, const MatMulShape& sh) {
   return sh.k >= 1 && sh.n >= 1 && sh.k <= simd::kMatMulMaxDepth && sh.n <= simd::kMatMulMaxColumns &&
          simd::MatMulBElements(b_transposed, sh.n, sh.k) <= simd::kMatMulMaxBElements;
@@ -39,9 +32,9 @@ Status MatMulDispatch(const KernelContext& context, bool b_transposed, const Mat
     simd::MatMulJob j;
     j.b_transposed = b_transposed;
     j.heads = sh.heads, j.m = sh.m, j.n = sh.n, j.k = sh.k;
-    j.a = a.data, j.a_type = ElemOf<TA>(), j.a_row = a.row_stride, j.a_head = a.head_stride, j.a_zero_point = a.zero_point;
+    j.a = a.data, j.a_type = simd::ElementTypeOf<TA>(), j.a_row = a.row_stride, j.a_head = a.head_stride, j.a_zero_point = a.zero_point;
     j.b = b.data, j.b_row = b.row_stride, j.b_head = b.head_stride, j.b_zero_point = b.zero_point;
-    j.c = c.data, j.c_type = ElemOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
+    j.c = c.data, j.c_type = simd::ElementTypeOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
     j.multiplier = q.output.multiplier, j.shift = q.output.shift;
     j.min = q.activation.min, j.max = q.activation.max;
     simd::MatMulAvx512(j, static_cast<uint8_t*>(context.scratch));

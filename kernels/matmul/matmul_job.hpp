@@ -5,9 +5,9 @@
 
 #include <cstdint>
 
-namespace sqhoi::simd {
+#include "kernels/element_type.hpp"
 
-enum class MatElem : int32_t { kInt8 = 0, kUInt8 = 1, kInt16 = 2 };
+namespace sqhoi::simd {
 
 // Limits of the SIMD matmul (larger shapes run the reference): one head's B,
 // widened to int16 with the depth padded, at most kMatMulMaxBElements (64 KiB
@@ -46,12 +46,12 @@ struct MatMulJob {
   bool b_transposed = true;  // B is [N][K] (A * B^T), else [K][N]
   int32_t heads = 1, m = 1, n = 1, k = 1;
   const void* a = nullptr;
-  MatElem a_type = MatElem::kInt8;
+  ElementType a_type = ElementType::kInt8;  // int8, uint8 or int16
   int32_t a_row = 0, a_head = 0, a_zero_point = 0;
   const int8_t* b = nullptr;
   int32_t b_row = 0, b_head = 0, b_zero_point = 0;
   void* c = nullptr;
-  MatElem c_type = MatElem::kInt8;  // kInt8 or kInt16
+  ElementType c_type = ElementType::kInt8;  // kInt8 or kInt16
   int32_t c_row = 0, c_head = 0, c_zero_point = 0;
   int32_t multiplier = 0, shift = 0, min = -128, max = 127;
 };

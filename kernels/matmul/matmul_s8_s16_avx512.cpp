@@ -26,21 +26,22 @@ void LoadARow(const MatMulJob& j, int32_t h, int32_t r, int32_t padded, int16_t*
   const int64_t base = int64_t{h} * j.a_head + int64_t{r} * j.a_row;
   const int32_t zp = j.a_zero_point;
   switch (j.a_type) {
-    case MatElem::kInt8: {
+    case ElementType::kInt8: {
       const int8_t* a = static_cast<const int8_t*>(j.a) + base;
       for (int32_t t = 0; t < j.k; ++t) dst[t] = static_cast<int16_t>(a[t] - zp);
       break;
     }
-    case MatElem::kUInt8: {
+    case ElementType::kUInt8: {
       const uint8_t* a = static_cast<const uint8_t*>(j.a) + base;
       for (int32_t t = 0; t < j.k; ++t) dst[t] = static_cast<int16_t>(a[t] - zp);
       break;
     }
-    case MatElem::kInt16: {
+    case ElementType::kInt16: {
       const int16_t* a = static_cast<const int16_t*>(j.a) + base;
       for (int32_t t = 0; t < j.k; ++t) dst[t] = static_cast<int16_t>(a[t] - zp);
       break;
     }
+    case ElementType::kInt32: break;  // not an A type (MatMulABt / MatMulAB take int8, uint8, int16)
   }
   for (int32_t t = j.k; t < padded; ++t) dst[t] = 0;
 }
@@ -56,7 +57,7 @@ void StoreRow(const MatMulJob& j, int32_t h, int32_t r, const int32_t* acc) {
     const __mmask16 m = j.n - c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << (j.n - c)) - 1);
     __m512i x = MultiplyByQuantizedMultiplier<true>(_mm512_maskz_loadu_epi32(m, acc + c), mult, left, right, mask);
     x = ClampAddZeroPoint(x, j.c_zero_point, j.min, j.max);
-    if (j.c_type == MatElem::kInt16)
+    if (j.c_type == ElementType::kInt16)
       _mm256_mask_storeu_epi16(static_cast<int16_t*>(j.c) + base + c, m, _mm512_cvtepi32_epi16(x));
     else
       _mm_mask_storeu_epi8(static_cast<int8_t*>(j.c) + base + c, m, _mm512_cvtepi32_epi8(x));

@@ -1,19 +1,11 @@
 #include "kernels/softmax/softmax.hpp"
 
 #include <cstdint>
-#include <type_traits>
 
 #include "kernels/softmax/softmax_job.hpp"
 
 namespace sqhoi::kernels {
 namespace {
-
-template <typename In>
-constexpr simd::SoftmaxInput SoftmaxInputOf() {
-  if constexpr (std::is_same_v<In, int8_t>) return simd::SoftmaxInput::kInt8;
-  if constexpr (std::is_same_v<In, int16_t>) return simd::SoftmaxInput::kInt16;
-  return simd::SoftmaxInput::kInt32;
-}
 
 template <typename In, typename Out>
 Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
@@ -24,9 +16,9 @@ Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& p
     SQHOI_RETURN_IF_ERROR(CheckScratch(context, SoftmaxScratchBytes(dims, KernelVariant::kAvx512Vnni),
                                        "softmax: scratch smaller than SoftmaxScratchBytes"));
     simd::SoftmaxJob j;
-    j.input = input, j.input_type = SoftmaxInputOf<In>();
+    j.input = input, j.input_type = simd::ElementTypeOf<In>();
     j.output = output;
-    j.output_type = std::is_same_v<Out, uint8_t> ? simd::SoftmaxOutput::kUInt8 : simd::SoftmaxOutput::kInt16;
+    j.output_type = simd::ElementTypeOf<Out>();
     j.batches = dims.batches, j.queries = dims.queries, j.keys = dims.keys;
     j.multiplier = params.logit_scale.multiplier, j.shift = params.logit_scale.shift;
     j.key_present = mask.key_present, j.valid_keys = mask.valid_keys, j.window = mask.window;

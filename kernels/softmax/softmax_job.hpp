@@ -1,8 +1,10 @@
 // The plain-data description of one validated softmax (softmax_ref.hpp) that
-// softmax.cpp hands to a SIMD variant. Only <cstdint>, as conv2d_job.hpp.
+// softmax.cpp hands to a SIMD variant. Only <cstdint> (and the element type), as conv2d_job.hpp.
 #pragma once
 
 #include <cstdint>
+
+#include "kernels/element_type.hpp"
 
 namespace sqhoi::simd {
 
@@ -14,14 +16,11 @@ inline constexpr int32_t kSoftmaxMaxBufferedKeys = 4096;
 // vector stores), rounded to 64 bytes.
 constexpr int64_t SoftmaxAvx512ScratchBytes(int32_t keys) { return (int64_t{keys} + 16 + 15) / 16 * 64; }
 
-enum class SoftmaxInput : int32_t { kInt8 = 0, kInt16 = 1, kInt32 = 2 };
-enum class SoftmaxOutput : int32_t { kInt16 = 0, kUInt8 = 1 };
-
 struct SoftmaxJob {
   const void* input = nullptr;
-  SoftmaxInput input_type = SoftmaxInput::kInt8;
+  ElementType input_type = ElementType::kInt8;  // int8, int16 or int32
   void* output = nullptr;
-  SoftmaxOutput output_type = SoftmaxOutput::kInt16;
+  ElementType output_type = ElementType::kInt16;  // int16 or uint8
   int32_t batches = 1, queries = 1, keys = 1;
   int32_t multiplier = 0, shift = 0;      // logit_scale
   const uint8_t* key_present = nullptr;  // mask (ref::SoftmaxMask)

@@ -54,11 +54,11 @@ inline __m256i ExpOfDiff8(__m512i diff, int32_t multiplier, int32_t shift) {
 
 inline __m512i LoadInput(const SoftmaxJob& j, int64_t index, __mmask16 m) {
   switch (j.input_type) {
-    case SoftmaxInput::kInt8:
+    case ElementType::kInt8:
       return _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, static_cast<const int8_t*>(j.input) + index));
-    case SoftmaxInput::kInt16:
+    case ElementType::kInt16:
       return _mm512_cvtepi16_epi32(_mm256_maskz_loadu_epi16(m, static_cast<const int16_t*>(j.input) + index));
-    case SoftmaxInput::kInt32: break;
+    default: break;  // kInt32
   }
   return _mm512_maskz_loadu_epi32(m, static_cast<const int32_t*>(j.input) + index);
 }
@@ -88,7 +88,7 @@ void SoftmaxRow(const SoftmaxJob& j, int32_t query, int64_t row, int32_t* exps) 
     any = any || v != 0;
     vmax = _mm512_mask_max_epi32(vmax, v, vmax, LoadInput(j, row + k0, m));
   }
-  const bool u8 = j.output_type == SoftmaxOutput::kUInt8;
+  const bool u8 = j.output_type == ElementType::kUInt8;
   if (!any) {  // fully masked row: all zeros
     for (int32_t k0 = 0; k0 < j.keys; k0 += 16) {
       if (u8)

@@ -3,6 +3,7 @@
 # one paper infer, and edge parity against the float reference.
 if(TARGET sqhoi_model_edge)
   sqhoi_add_test(test_edge_package SOURCES test_edge_package.cpp LIBS sqhoi_tools_common sqhoi_model_edge LABELS models)
+  sqhoi_add_test(test_plan_mutation SOURCES test_plan_mutation.cpp LIBS sqhoi_tools_common sqhoi_model_edge LABELS models)
   add_test(NAME parity_edge COMMAND sqhoi-parity --model edge
            --clips ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/golden.safetensors --synthetic 3
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge.json

@@ -25,6 +25,7 @@
 #include "runtime/runtime.hpp"
 #include "tools/common/clips.hpp"
 #include "tools/common/model_registry.hpp"
+#include "tools/common/status_text.hpp"
 #include "tools/overlay/geometry_overlay.hpp"
 #include "tools/synth/synth.hpp"
 
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<uint8_t, decltype(&std::free)> arena_owner(arena, &std::free);
     sqhoi::Runtime rt;
     const sqhoi::Status init = rt.Init(plan, arena, plan.arena_bytes);
-    if (!init.ok()) throw std::runtime_error(std::string("runtime init: ") + init.message);
+    if (!init.ok()) throw std::runtime_error("runtime init: " + sqhoi::tools::StatusText(init));
     std::vector<float> joints(static_cast<size_t>(c.frames) * 2 * 21 * 3);
     sqhoi::Result r;
     r.joints = joints.data();
@@ -303,7 +304,7 @@ int main(int argc, char** argv) {
       const auto t1 = std::chrono::steady_clock::now();
       const sqhoi::Status si = sp.ok() ? rt.infer(&r) : sp;
       const auto t2 = std::chrono::steady_clock::now();
-      if (!si.ok()) throw std::runtime_error(std::string("frame ") + std::to_string(f) + ": " + si.message);
+      if (!si.ok()) throw std::runtime_error("frame " + std::to_string(f) + ": " + sqhoi::tools::StatusText(si));
       push_ms.push_back(Ms(t1 - t0));
       infer_ms.push_back(Ms(t2 - t1));
       const std::string predicted = ActionName(cfg, r.action);

@@ -15,6 +15,7 @@
 #include "runtime/geometry/mesh.hpp"
 #include "runtime/postprocess.hpp"
 #include "runtime/runtime.hpp"
+#include "tools/common/status_text.hpp"
 
 namespace sqhoi::tools {
 
@@ -117,8 +118,7 @@ struct AlignedArena {
 
 void Check(const Status& s, const std::string& where) {
   if (!s.ok())
-    throw std::runtime_error(where + ": " + s.message + " (expected " + std::to_string(s.expected) + ", found " +
-                             std::to_string(s.found) + ")");
+    throw std::runtime_error(where + ": " + tools::StatusText(s));
 }
 
 // About kTarget equal-distance surface points of a decoded theta (camera frame, mm).

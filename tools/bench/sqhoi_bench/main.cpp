@@ -13,6 +13,7 @@
 #include "kernels/kernels.hpp"
 #include "runtime/runtime.hpp"
 #include "runtime/target.hpp"
+#include "tools/common/status_text.hpp"
 #include "tools/common/std_thread_parallel_for.hpp"
 #include "tools/bench/sqhoi_bench/bench_models.hpp"
 #include "tools/bench/sqhoi_bench/peak.hpp"
@@ -131,8 +132,7 @@ Options Parse(int argc, char** argv) {
 
 void Check(const sqhoi::Status& s, const char* what) {
   if (!s.ok()) {
-    std::fprintf(stderr, "sqhoi-bench: %s: %s (expected %lld, found %lld)\n", what, s.message,
-                 static_cast<long long>(s.expected), static_cast<long long>(s.found));
+    std::fprintf(stderr, "sqhoi-bench: %s: %s\n", what, sqhoi::tools::StatusText(s).c_str());
     std::exit(1);
   }
 }
