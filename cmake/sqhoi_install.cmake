@@ -70,7 +70,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sqhoiConfig.cmake ${CMAKE_CURRENT_BINA
 # sqhoi-bench's sources, for sqhoi_add_bench() in a project on this install.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/tools/bench/sqhoi_bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/bench/tools/bench/sqhoi_bench
   FILES_MATCHING PATTERN "*.cpp" PATTERN "*.hpp" PATTERN "plot.cpp" EXCLUDE)
-install(FILES ${PROJECT_SOURCE_DIR}/tools/common/std_thread_parallel_for.hpp
+# The headers of tools/common it includes (header-only, freestanding-or-std: no desktop libraries).
+install(FILES ${PROJECT_SOURCE_DIR}/tools/common/std_thread_parallel_for.hpp ${PROJECT_SOURCE_DIR}/tools/common/status_text.hpp
   DESTINATION ${CMAKE_INSTALL_DATADIR}/sqhoi/bench/tools/common)
 
 # The host tools (desktop builds): programs, their data, and their package.
