@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -32,6 +33,32 @@ inline std::vector<int8_t> RandomInt8(std::mt19937_64& rng, size_t n, int32_t lo
     const int32_t r = Uniform(rng, 0, 7);
     x = static_cast<int8_t>(r == 0 ? lo : r == 1 ? hi : Uniform(rng, lo, hi));
   }
+  return v;
+}
+
+// int16 data; one element in four at -32768, 32767 or 0.
+inline std::vector<int16_t> RandomInt16(std::mt19937_64& rng, size_t n) {
+  std::vector<int16_t> v(n);
+  for (auto& x : v) {
+    const int32_t r = Uniform(rng, 0, 11);
+    x = static_cast<int16_t>(r == 0 ? -32768 : r == 1 ? 32767 : r == 2 ? 0 : Uniform(rng, -32768, 32767));
+  }
+  return v;
+}
+
+// One element of T (int8, uint8, int16): one time in four an extreme of the type.
+template <typename T>
+T RandomElem(std::mt19937_64& rng) {
+  const int32_t lo = std::numeric_limits<T>::min(), hi = std::numeric_limits<T>::max();
+  const int32_t r = Uniform(rng, 0, 7);  // extremes one time in four
+  return static_cast<T>(r == 0 ? lo : r == 1 ? hi : Uniform(rng, lo, hi));
+}
+
+// int8 data uniform over [lo, hi], no bias toward the extremes.
+inline std::vector<int8_t> UniformInt8(std::mt19937_64& rng, size_t n, int lo, int hi) {
+  std::uniform_int_distribution<int> d(lo, hi);
+  std::vector<int8_t> v(n);
+  for (int8_t& x : v) x = static_cast<int8_t>(d(rng));
   return v;
 }
 

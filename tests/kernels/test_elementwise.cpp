@@ -1,17 +1,23 @@
 // Add (int8, int16 and mixed int8/int16), requantize (int8 <-> int16) and the table lookup,
 // bit for bit against the TFLite formulas written in tflite_oracle.hpp,
 // exhaustively over every int8 input (pair) for random quantizations.
+//
+// Every kernel variant of Add and AddMixed against the reference, bit for
+// bit: random and edge cases, requantizer limits, in place, errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "kernels/kernels.hpp"
 #include "kernels/elementwise/elementwise_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::ref {
 namespace {
@@ -262,3 +268,172 @@ TEST(TableLookup, MapsEveryInt16ByItsRoundedTopByte) {
 
 }  // namespace
 }  // namespace sqhoi::ref
+
+namespace sqhoi::kernels {
+namespace {
+
+using testing_util::RandomElem;
+using testing_util::RandomZeroPoint;
+using testing_util::Uniform;
+
+// ---- Every variant of kernels::Add(Mixed) against the reference -------------
+
+SQHOI_KERNEL_VARIANT_SUITE(Variant);
+
+// kernels::Add<int8> (AVX-512 with kAvx512Vnni) against ref::Add, element by
+// element; `in_place` 1 / 2 writes over input1 / input2 as the runtime may.
+void ExpectAddMatches(const ref::AddQuant& q, ref::ActivationRange act, const std::vector<int8_t>& a,
+                      const std::vector<int8_t>& b, int in_place, const std::string& what) {
+  const Shape shape = MakeShape(static_cast<int32_t>(a.size()));
+  std::vector<int8_t> want(a.size(), 3);
+  ASSERT_TRUE(ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape}).ok()) << what;
+  std::vector<int8_t> x = a, y = b, got(a.size(), 5);
+  int8_t* out = in_place == 1 ? x.data() : in_place == 2 ? y.data() : got.data();
+  const Status s = kernels::Add(testing_util::TestContext(), q, act, {x.data(), shape}, {y.data(), shape}, {out, shape});
+  ASSERT_TRUE(s.ok()) << s.message << " " << what;
+  for (size_t e = 0; e < a.size(); ++e) ASSERT_EQ(int{out[e]}, int{want[e]}) << "add element " << e << " " << what;
+}
+
+// Random lengths (off the 16-lane width), zero points including -128 / 127,
+// scales from TFLite's Add parameters (left shift 20) over 2^-8..2^-2 with
+// sums that saturate, -128 / 127 inputs one time in four, ReLU / full /
+// random clamps, in place over either input.
+TEST_P(Variant, AddMatchesReferenceOnRandomAndEdgeCases) {
+  std::mt19937_64 rng(211);
+  const int32_t lengths[] = {1, 2, 15, 16, 17, 31, 33, 64, 100, 1027};
+  for (int i = 0; i < 300; ++i) {
+    const size_t n = static_cast<size_t>(lengths[Uniform(rng, 0, 9)]);
+    const int32_t zp1 = Uniform(rng, 0, 4) == 0 ? (Uniform(rng, 0, 1) ? -128 : 127) : RandomZeroPoint(rng);
+    const int32_t zp2 = RandomZeroPoint(rng), zp_out = RandomZeroPoint(rng);
+    const double s1 = std::exp2(Uniform(rng, -80, -20) / 10.0), s2 = std::exp2(Uniform(rng, -80, -20) / 10.0);
+    const double s_out = std::max(s1, s2) * std::exp2(Uniform(rng, -40, 20) / 10.0);  // < s_in: saturates
+    const oracle::AddParams ap = oracle::MakeAddParams(s1, zp1, s2, zp2, s_out, zp_out, 20);
+    const ref::AddQuant q{zp1, zp2, zp_out, 20, {ap.m1.multiplier, ap.m1.shift}, {ap.m2.multiplier, ap.m2.shift},
+                          {ap.m_out.multiplier, ap.m_out.shift}};
+    ref::ActivationRange act = ref::FullRange<int8_t>();
+    if (const int k = Uniform(rng, 0, 2); k == 1) {
+      act = {zp_out, 127};
+    } else if (k == 2) {
+      const int32_t lo = Uniform(rng, -128, 127), hi = Uniform(rng, -128, 127);
+      act = {std::min(lo, hi), std::max(lo, hi)};
+    }
+    std::vector<int8_t> a(n), b(n);
+    for (auto& v : a) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    if (i % 25 == 0) std::fill(a.begin(), a.end(), int8_t{-128});
+    ExpectAddMatches(q, act, a, b, i % 3, "case " + std::to_string(i) + " n " + std::to_string(n));
+  }
+}
+
+// Requantizers at the limits ref accepts: input multipliers up to INT32_MAX
+// with shift 0, output left shifts (saturating) and right shifts to 31, and
+// left shifts 0..20 of the inputs; each case both ok or both the same error.
+TEST_P(Variant, AddMatchesReferenceAtRequantizerLimits) {
+  std::mt19937_64 rng(223);
+  int ok = 0;
+  for (int i = 0; i < 400; ++i) {
+    const int32_t n = Uniform(rng, 1, 40);
+    const ref::AddQuant q{RandomZeroPoint(rng), RandomZeroPoint(rng), RandomZeroPoint(rng), Uniform(rng, 0, 20),
+                          {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 0)},
+                          {Uniform(rng, 0, 1) ? INT32_MAX : Uniform(rng, 0, INT32_MAX), Uniform(rng, -31, 0)},
+                          {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 10)}};
+    std::vector<int8_t> a(static_cast<size_t>(n)), b(a.size()), want(a.size()), got(a.size());
+    for (auto& v : a) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    const Shape shape = MakeShape(n);
+    const ref::ActivationRange act = ref::FullRange<int8_t>();
+    const Status sw = ref::Add<int8_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape});
+    const Status sg = kernels::Add(testing_util::TestContext(), q, act, {a.data(), shape}, {b.data(), shape}, {got.data(), shape});
+    ASSERT_EQ(sg.code, sw.code) << "case " << i;
+    EXPECT_STREQ(sg.message, sw.message);
+    if (!sw.ok()) continue;
+    ++ok;
+    EXPECT_EQ(got, want) << "case " << i;
+  }
+  EXPECT_GT(ok, 100);  // the limits must mostly be accepted, or this tests nothing
+}
+
+TEST_P(Variant, AddReturnsTheReferenceErrors) {
+  std::vector<int8_t> a(20), b(20), out(20);
+  const Shape shape = MakeShape(20);
+  ref::AddQuant q{0, 0, 0, 20, {1 << 30, -1}, {1 << 30, -1}, {1 << 30, -20}};
+  const auto both = [&](const ref::AddQuant& bad, TensorView<const int8_t> y, const char* message) {
+    const Status sw = ref::Add<int8_t>(bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
+    const Status sg = kernels::Add(testing_util::TestContext(), bad, ref::FullRange<int8_t>(), {a.data(), shape}, y, {out.data(), shape});
+    EXPECT_EQ(sg.code, sw.code);
+    EXPECT_STREQ(sg.message, sw.message);
+    EXPECT_STREQ(sg.message, message);
+  };
+  ASSERT_TRUE(kernels::Add(testing_util::TestContext(), q, ref::FullRange<int8_t>(), {a.data(), shape}, {b.data(), shape}, {out.data(), shape}).ok());
+  ref::AddQuant negative = q;
+  negative.input2.multiplier = -(1 << 30);  // negative multipliers are not allowed
+  both(negative, {b.data(), shape}, "add: quantization (zero point, requantizer, left shift or sum bound) invalid");
+  ref::AddQuant shift = q;
+  shift.left_shift = 31;
+  both(shift, {b.data(), shape}, "add: quantization (zero point, requantizer, left shift or sum bound) invalid");
+  both(q, {b.data(), MakeShape(19)}, "add: input2 shape differs from output");
+  both(q, {nullptr, shape}, "add: null data pointer");
+}
+
+// kernels::AddMixed (int16 residual streams) against ref::AddMixed: int16 +
+// int8 and int8 + int8 -> int16, left shift 15, random lengths off the lane
+// width, int16 extremes, int8 -128 / 127 and every int8 zero point class,
+// ReLU / full / random clamps, sums that saturate, in place over the int16
+// input; a quantization ref rejects is rejected with the same message.
+TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
+  std::mt19937_64 rng(227);
+  const int32_t lengths[] = {1, 7, 15, 16, 17, 33, 100, 2176};
+  for (int i = 0; i < 300; ++i) {
+    const int32_t n = lengths[Uniform(rng, 0, 7)];
+    const int32_t zp2 = Uniform(rng, 0, 4) == 0 ? (Uniform(rng, 0, 1) ? -128 : 127) : RandomZeroPoint(rng);
+    const bool wide = i % 2 == 0;  // input1 int16 (zp 0) or int8 (any zp)
+    const int32_t zp1 = wide ? 0 : RandomZeroPoint(rng);
+    const double s1 = std::exp2(Uniform(rng, -160, -20) / 10.0), s2 = std::exp2(Uniform(rng, -80, -20) / 10.0);
+    const double s_out = std::max(s1, s2 / 128) * std::exp2(Uniform(rng, -20, 30) / 10.0);  // small: saturates
+    const oracle::AddParams ap = oracle::MakeAddParams(s1, zp1, s2, zp2, s_out, 0, 15);
+    const ref::AddQuant q{zp1, zp2, 0, 15, {ap.m1.multiplier, ap.m1.shift}, {ap.m2.multiplier, ap.m2.shift},
+                          {ap.m_out.multiplier, ap.m_out.shift}};
+    ref::ActivationRange act = ref::FullRange<int16_t>();
+    if (const int k = Uniform(rng, 0, 2); k == 1) {
+      act = {0, 32767};
+    } else if (k == 2) {
+      const int32_t lo = Uniform(rng, -32768, 32767), hi = Uniform(rng, -32768, 32767);
+      act = {std::min(lo, hi), std::max(lo, hi)};
+    }
+    const Shape shape = MakeShape(n);
+    std::vector<int16_t> a16(static_cast<size_t>(n)), want(a16.size(), 3), got(a16.size(), 5);
+    std::vector<int8_t> a8(a16.size()), b(a16.size());
+    for (auto& v : a16) v = RandomElem<int16_t>(rng);
+    for (auto& v : a8) v = RandomElem<int8_t>(rng);
+    for (auto& v : b) v = RandomElem<int8_t>(rng);
+    if (i % 10 == 0) std::fill(a16.begin(), a16.end(), int16_t{-32768}), std::fill(b.begin(), b.end(), int8_t{-128});
+    const std::string what = "case " + std::to_string(i) + " n " + std::to_string(n);
+    if (wide) {
+      ASSERT_TRUE((ref::AddMixed<int16_t, int8_t, int16_t>(q, act, {a16.data(), shape}, {b.data(), shape},
+                                                           {want.data(), shape}).ok())) << what;
+      std::vector<int16_t> x = a16;  // in place over the int16 input every other case
+      int16_t* out = i % 4 == 0 ? x.data() : got.data();
+      ASSERT_TRUE(kernels::AddMixed(testing_util::TestContext(), q, act, {x.data(), shape}, {b.data(), shape}, {out, shape}).ok()) << what;
+      for (int32_t e = 0; e < n; ++e) ASSERT_EQ(out[e], want[static_cast<size_t>(e)]) << "element " << e << " " << what;
+    } else {
+      ASSERT_TRUE((ref::AddMixed<int8_t, int8_t, int16_t>(q, act, {a8.data(), shape}, {b.data(), shape},
+                                                          {want.data(), shape}).ok())) << what;
+      ASSERT_TRUE(kernels::AddMixed(testing_util::TestContext(), q, act, {a8.data(), shape}, {b.data(), shape}, {got.data(), shape}).ok()) << what;
+      EXPECT_EQ(got, want) << what;
+    }
+  }
+  std::vector<int16_t> a(20), out(20);
+  std::vector<int8_t> b(20);
+  const ref::AddQuant bad{0, 0, 0, 20, {1 << 30, 0}, {1 << 30, 0}, {1 << 30, 0}};  // 2^15 << 20 overflows
+  const Shape shape = MakeShape(20);
+  const Status sw = ref::AddMixed<int16_t, int8_t, int16_t>(bad, ref::FullRange<int16_t>(), {a.data(), shape},
+                                                            {b.data(), shape}, {out.data(), shape});
+  const Status sg = kernels::AddMixed(testing_util::TestContext(), bad, ref::FullRange<int16_t>(), {a.data(), shape}, {b.data(), shape},
+                                      {out.data(), shape});
+  EXPECT_EQ(sg.code, StatusCode::kUnsupported);
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
+}  // namespace
+}  // namespace sqhoi::kernels

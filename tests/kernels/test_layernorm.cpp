@@ -4,6 +4,9 @@
 // (0.5 from the final rounding, < 0.02 from the inverse sqrt, the Q6.25 normalized
 // value, the folded multipliers and eps rounding), i.e. it is the correctly rounded
 // result unless the exact value lies within 0.02 LSB of a rounding tie.
+//
+// Every kernel variant against the reference, bit for bit, for every type
+// and edge parameters, and its errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,8 +17,11 @@
 #include <random>
 #include <vector>
 
-#include "kernels/layernorm/layernorm_ref.hpp"
+#include "kernels/kernels.hpp"
 #include "kernels/layernorm/layernorm_params.hpp"
+#include "kernels/layernorm/layernorm_ref.hpp"
+#include "tests/kernels/random_quant.hpp"
+#include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::ref {
 namespace {
@@ -259,3 +265,77 @@ TEST(LayerNorm, RejectsBadArgumentsWithNamedErrors) {
 
 }  // namespace
 }  // namespace sqhoi::ref
+
+namespace sqhoi::kernels {
+namespace {
+
+using testing_util::RandomElem;
+using testing_util::Uniform;
+
+// ---- Every variant of kernels::LayerNorm against the reference --------------
+
+SQHOI_KERNEL_VARIANT_SUITE(Variant);
+
+// Random rows (extremes, constant rows, channel counts off 16, up to the
+// 4096-channel limit), per-channel scales of either sign (gamma < 0) with
+// left and right shifts (saturating), biases near the output range, eps 0 or
+// large; every input/output type.
+template <typename In, typename Out>
+void ExpectLayerNormMatchesReference(uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    const int32_t widths[] = {1, 2, 7, 15, 16, 17, 31, 64, 100, 512, 4096};
+    ref::LayerNormDims dims{Uniform(rng, 1, 5), widths[Uniform(rng, 0, i % 7 == 0 ? 10 : 9)]};
+    const size_t n = static_cast<size_t>(dims.rows) * dims.channels;
+    std::vector<In> in(n);
+    for (auto& x : in) x = RandomElem<In>(rng);
+    if (Uniform(rng, 0, 9) == 0) std::fill(in.begin(), in.end(), RandomElem<In>(rng));  // constant rows
+    std::vector<Requantizer> scale(static_cast<size_t>(dims.channels));
+    std::vector<int32_t> bias(scale.size());
+    for (size_t c = 0; c < scale.size(); ++c) {
+      const int32_t magnitude = Uniform(rng, 1 << 30, INT32_MAX);
+      scale[c] = {Uniform(rng, 0, 1) ? magnitude : -magnitude, Uniform(rng, 0, 9) == 0 ? Uniform(rng, 1, 30) : Uniform(rng, -31, -10)};
+      if (Uniform(rng, 0, 19) == 0) scale[c].multiplier = INT32_MIN;
+      bias[c] = Uniform(rng, -(1 << 24), 1 << 24);
+    }
+    ref::LayerNormParams params;
+    params.channels = dims.channels;
+    params.eps_term = Uniform(rng, 0, 2) == 0 ? 0 : static_cast<int64_t>(rng() % (uint64_t{1} << Uniform(rng, 1, 62)));
+    params.channel_scale = scale.data();
+    params.channel_bias = bias.data();
+    std::vector<Out> want(n, Out{3}), got(n, Out{5});
+    const Status sw = ref::LayerNorm(params, dims, in.data(), want.data());
+    const Status sg = kernels::LayerNorm(testing_util::TestContext(), params, dims, in.data(), got.data());
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    ASSERT_TRUE(sg.ok()) << sg.message;
+    for (size_t e = 0; e < n; ++e)
+      ASSERT_EQ(int{got[e]}, int{want[e]}) << "layernorm element " << e << " of " << dims.rows << "x" << dims.channels
+                                           << " case " << i;
+  }
+}
+
+TEST_P(Variant, LayerNormMatchesReferenceForEveryTypeAndEdgeParameters) {
+  ExpectLayerNormMatchesReference<int8_t, int8_t>(101, 120);
+  ExpectLayerNormMatchesReference<int16_t, int8_t>(102, 80);
+  ExpectLayerNormMatchesReference<int8_t, int16_t>(103, 80);
+  ExpectLayerNormMatchesReference<int16_t, int16_t>(104, 80);
+}
+
+TEST_P(Variant, LayerNormReturnsTheReferenceErrors) {
+  std::vector<int8_t> in(32), out(32);
+  std::vector<Requantizer> scale(16, Requantizer{1 << 30, -3});
+  std::vector<int32_t> bias(16, 0);
+  scale[9].shift = 31;
+  ref::LayerNormParams params{16, 0, scale.data(), bias.data()};
+  const Status sw = ref::LayerNorm(params, {2, 16}, in.data(), out.data());
+  const Status sg = kernels::LayerNorm(testing_util::TestContext(), params, {2, 16}, in.data(), out.data());
+  EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
+  EXPECT_STREQ(sg.message, sw.message);
+  EXPECT_EQ(sg.expected, 9);
+  params.channels = 15;
+  EXPECT_STREQ(kernels::LayerNorm(testing_util::TestContext(), params, {2, 16}, in.data(), out.data()).message,
+               "layernorm: params.channels != dims.channels");
+}
+
+}  // namespace
+}  // namespace sqhoi::kernels

@@ -1,6 +1,9 @@
 // Attention matmuls (Q*K^T and P*V, per head, strided head slices) bit for bit
 // against a straightforward int64 formula with TFLite requantization, for
-// every supported type combination, plus the accumulator limits.
+// every supported type combination, plus the accumulator limits; every
+// kernel variant against the reference (random and attention shapes,
+// limits, errors) and in exactly its scratch (with softmax's twin).
+// Variants this build or CPU lacks are skipped with the reason.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,11 +11,16 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <string>
+#include <type_traits>
 #include <vector>
 
+#include "kernels/kernels.hpp"
 #include "kernels/matmul/matmul_ref.hpp"
+#include "kernels/softmax/softmax_params.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::ref {
 namespace {
@@ -155,3 +163,155 @@ TEST(MatMulABt, WorstCaseInt8AtHeadDim64AndSliceBoundsChecked) {
 
 }  // namespace
 }  // namespace sqhoi::ref
+
+namespace sqhoi::kernels {
+namespace {
+
+using testing_util::RandomElem;
+using testing_util::RandomInt8;
+using testing_util::RandomZeroPoint;
+using testing_util::Scratch;
+using testing_util::Uniform;
+
+// ---- Every variant of kernels::MatMulAB(t) against the reference ------------
+
+SQHOI_KERNEL_VARIANT_SUITE(Variant);
+
+struct MatMulCase {
+  MatMulShape shape;
+  MatMulQuant quant;
+  int32_t a_row = 0, a_head = 0, b_row = 0, b_head = 0, c_row = 0, c_head = 0;
+  int32_t zp_a = 0, zp_b = 0, zp_c = 0;
+};
+
+// Strided heads (row stride past the columns, heads interleaved or apart),
+// edge zero points, random or tie-making requantization, sub-range clamps.
+template <typename TA, typename TC>
+MatMulCase RandomMatMul(std::mt19937_64& rng, bool b_transposed, int32_t m, int32_t n, int32_t k) {
+  MatMulCase c;
+  c.shape = {Uniform(rng, 1, 3), m, n, k};
+  const int32_t b_rows = b_transposed ? n : k, b_cols = b_transposed ? k : n;
+  c.a_row = k + Uniform(rng, 0, 5), c.a_head = c.a_row * m + Uniform(rng, 0, 3);
+  c.b_row = b_cols + Uniform(rng, 0, 5), c.b_head = c.b_row * b_rows + Uniform(rng, 0, 3);
+  c.c_row = n + Uniform(rng, 0, 5), c.c_head = c.c_row * m + Uniform(rng, 0, 3);
+  if constexpr (std::is_same_v<TA, int16_t>)
+    c.zp_a = Uniform(rng, 0, 5) == 0 ? Uniform(rng, -300, 300) : 0;  // non-zero: the ref fallback
+  else
+    c.zp_a = RandomZeroPoint(rng, std::numeric_limits<TA>::min(), std::numeric_limits<TA>::max());
+  c.zp_b = RandomZeroPoint(rng);
+  c.zp_c = RandomZeroPoint(rng, std::numeric_limits<TC>::min(), std::numeric_limits<TC>::max());
+  const double typical = std::sqrt(static_cast<double>(k)) * (std::is_same_v<TA, int16_t> ? 9000.0 : 90.0) * 90.0;
+  c.quant.output = Uniform(rng, 0, 3) == 0 ? Requantizer{1 << 30, -Uniform(rng, 0, 12)}  // exact halves: ties
+                                           : testing_util::RandomRequantizer(rng, typical);
+  const int32_t lo = std::numeric_limits<TC>::min(), hi = std::numeric_limits<TC>::max();
+  switch (Uniform(rng, 0, 2)) {
+    case 0: c.quant.activation = {lo, hi}; break;
+    case 1: c.quant.activation = {c.zp_c, hi}; break;
+    default: {
+      const int32_t x = Uniform(rng, lo, hi), y = Uniform(rng, lo, hi);
+      c.quant.activation = {std::min(x, y), std::max(x, y)};
+    }
+  }
+  return c;
+}
+
+template <typename TA, typename TC>
+void ExpectMatMulMatchesReference(std::mt19937_64& rng, bool b_transposed, const MatMulCase& mc) {
+  const MatMulShape& sh = mc.shape;
+  std::vector<TA> a(static_cast<size_t>(mc.a_head) * sh.heads);
+  for (auto& x : a) x = RandomElem<TA>(rng);
+  const std::vector<int8_t> b = RandomInt8(rng, static_cast<size_t>(mc.b_head) * sh.heads);
+  std::vector<TC> want(static_cast<size_t>(mc.c_head) * sh.heads, TC{7}), got(want);
+  const MatrixSlices<const TA> as{a.data(), static_cast<int64_t>(a.size()), mc.a_row, mc.a_head, mc.zp_a};
+  const MatrixSlices<const int8_t> bs{b.data(), static_cast<int64_t>(b.size()), mc.b_row, mc.b_head, mc.zp_b};
+  const MatrixSlices<TC> cw{want.data(), static_cast<int64_t>(want.size()), mc.c_row, mc.c_head, mc.zp_c};
+  const MatrixSlices<TC> cg{got.data(), static_cast<int64_t>(got.size()), mc.c_row, mc.c_head, mc.zp_c};
+  const Status sw = b_transposed ? ref::MatMulABt<TA, TC>(sh, mc.quant, as, bs, cw) : ref::MatMulAB<TA, TC>(sh, mc.quant, as, bs, cw);
+  const Status sg = b_transposed ? kernels::MatMulABt<TA, TC>(testing_util::TestContext(), sh, mc.quant, as, bs, cg)
+                                 : kernels::MatMulAB<TA, TC>(testing_util::TestContext(), sh, mc.quant, as, bs, cg);
+  ASSERT_EQ(sw.code, sg.code) << sw.message << " / " << sg.message;
+  ASSERT_STREQ(sw.message, sg.message);
+  for (size_t i = 0; i < want.size(); ++i)  // untouched gaps between rows and heads must stay 7 too
+    ASSERT_EQ(int{got[i]}, int{want[i]}) << (b_transposed ? "ABt" : "AB") << " element " << i << " of heads "
+                                         << sh.heads << " m " << sh.m << " n " << sh.n << " k " << sh.k << " zp "
+                                         << mc.zp_a << "," << mc.zp_b << "," << mc.zp_c;
+}
+
+template <typename TA, typename TC>
+void MatMulRandomSuite(uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    const bool bt = i % 2 == 0;
+    const int32_t m = Uniform(rng, 1, 20), n = Uniform(rng, 1, 70), k = Uniform(rng, 1, bt ? 130 : 150);
+    ExpectMatMulMatchesReference<TA, TC>(rng, bt, RandomMatMul<TA, TC>(rng, bt, m, n, k));
+  }
+}
+
+TEST_P(Variant, MatMulInt8AMatchesReference) {
+  MatMulRandomSuite<int8_t, int8_t>(81, 120);
+  MatMulRandomSuite<int8_t, int16_t>(82, 60);
+}
+TEST_P(Variant, MatMulUInt8AMatchesReference) {
+  MatMulRandomSuite<uint8_t, int8_t>(83, 80);
+  MatMulRandomSuite<uint8_t, int16_t>(84, 40);
+}
+TEST_P(Variant, MatMulInt16AMatchesReference) {
+  MatMulRandomSuite<int16_t, int8_t>(85, 80);
+  MatMulRandomSuite<int16_t, int16_t>(86, 40);
+}
+
+// The model's attention shapes (d_head 64, up to 257 tokens), shapes past
+// the stack limits (reference fallback), and identical errors.
+TEST_P(Variant, MatMulModelShapesLimitsAndErrorsMatchReference) {
+  std::mt19937_64 rng(87);
+  const int32_t shapes[][3] = {{129, 129, 64}, {9, 9, 64}, {257, 257, 64}, {5, 1100, 40}, {3, 2100, 8}, {2, 4, 5000}};
+  for (const auto& s : shapes) {
+    ExpectMatMulMatchesReference<int8_t, int8_t>(rng, true, RandomMatMul<int8_t, int8_t>(rng, true, s[0], s[1], s[2]));
+    ExpectMatMulMatchesReference<int16_t, int8_t>(rng, false, RandomMatMul<int16_t, int8_t>(rng, false, s[0], s[2], s[1] < 257 ? s[1] : 257));
+    ExpectMatMulMatchesReference<uint8_t, int8_t>(rng, false, RandomMatMul<uint8_t, int8_t>(rng, false, s[0], s[2], s[1]));
+  }
+  MatMulCase bad = RandomMatMul<int8_t, int8_t>(rng, true, 3, 4, 5);
+  bad.c_row = 2;  // row stride below n
+  ExpectMatMulMatchesReference<int8_t, int8_t>(rng, true, bad);
+  MatMulCase too_deep = RandomMatMul<int16_t, int8_t>(rng, false, 1, 2, 300);  // bound: 300 * 32768 * 255 > 2^31
+  ExpectMatMulMatchesReference<int16_t, int8_t>(rng, false, too_deep);
+}
+
+// ---- Scratch: the *ScratchBytes twins are exact -------------------------------
+
+// The twins of the attention kernels size what the variants use: exactly
+// enough runs, a line less is kBufferTooSmall naming the op.
+TEST_P(Variant, MatMulAndSoftmaxRunInExactlyTheirScratchBytes) {
+  std::mt19937_64 rng(503);
+  const MatMulShape sh{2, 5, 37, 70};
+  const std::vector<int8_t> a = RandomInt8(rng, 2 * 5 * 70), b = RandomInt8(rng, 2 * 37 * 70);
+  std::vector<int8_t> c(2 * 5 * 37);
+  const MatMulQuant q{testing_util::RandomRequantizer(rng, 3000.0), ref::FullRange<int8_t>()};
+  const MatrixSlices<const int8_t> as{a.data(), static_cast<int64_t>(a.size()), 70, 5 * 70, 3};
+  const MatrixSlices<const int8_t> bs{b.data(), static_cast<int64_t>(b.size()), 70, 37 * 70, -2};
+  const MatrixSlices<int8_t> cs{c.data(), static_cast<int64_t>(c.size()), 37, 5 * 37, 1};
+  const int64_t need = MatMulABtScratchBytes(sh, ActiveKernelVariant());
+  Scratch exact(need);
+  ASSERT_TRUE((kernels::MatMulABt<int8_t, int8_t>({need > 0 ? exact.data : nullptr, need, nullptr}, sh, q, as, bs, cs).ok()));
+  if (need > 0) {
+    const Status s = kernels::MatMulABt<int8_t, int8_t>({exact.data, need - 64, nullptr}, sh, q, as, bs, cs);
+    EXPECT_EQ(s.code, StatusCode::kBufferTooSmall);
+    EXPECT_NE(std::string(s.message).find("matmul"), std::string::npos) << s.message;
+  }
+  ref::SoftmaxParams params;
+  ASSERT_TRUE(ref::MakeSoftmaxParams(0.05f, 1.0f, &params).ok());
+  const ref::SoftmaxDims dims{1, 3, 300};
+  const std::vector<int8_t> in = RandomInt8(rng, 3 * 300);
+  std::vector<int16_t> out(3 * 300);
+  const int64_t sneed = SoftmaxScratchBytes(dims, ActiveKernelVariant());
+  Scratch sexact(sneed);
+  ASSERT_TRUE(kernels::Softmax({sneed > 0 ? sexact.data : nullptr, sneed, nullptr}, params, {}, dims, in.data(), out.data()).ok());
+  if (sneed > 0) {
+    const Status s = kernels::Softmax({sexact.data, sneed - 64, nullptr}, params, {}, dims, in.data(), out.data());
+    EXPECT_EQ(s.code, StatusCode::kBufferTooSmall);
+    EXPECT_NE(std::string(s.message).find("softmax"), std::string::npos) << s.message;
+  }
+}
+
+}  // namespace
+}  // namespace sqhoi::kernels

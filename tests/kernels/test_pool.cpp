@@ -1,5 +1,7 @@
 // Max pool and global average pool bit for bit against the TFLite reference
 // formulas (MaxPool; integer_ops::Mean over H, W) written here.
+//
+// The same on int16 tensors (16x8): int16 extremes, padding, the mean formula.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 namespace sqhoi::ref {
 namespace {
 
+using testing_util::RandomInt16;
 using testing_util::RandomInt8;
 using testing_util::RandomZeroPoint;
 using testing_util::Uniform;
@@ -159,6 +162,51 @@ TEST(GlobalAveragePool, RejectsWrongOutputShape) {
   std::vector<int8_t> out(3);
   const Status s = GlobalAveragePool({0, 0, {1 << 30, 1}}, {x.data(), MakeShape(1, 2, 2, 3)}, {out.data(), MakeShape(1, 2)});
   EXPECT_STREQ(s.message, "global average pool: output must be [N][C] or [N][1][1][C]");
+}
+
+// ---- 16x8: int16 tensors ---------------------------------------------------
+
+TEST(Pool16x8, MaxPoolKeepsInt16ExtremesAndPaddingNeverWins) {
+  const std::vector<int16_t> x = {-32768, -32768, -32768, -32767, 32767, 5, -1, 0, 12};  // 3x3x1
+  std::vector<int16_t> out(4, 0);
+  ref::MaxPool2dParams p;  // 3x3, stride 2, pad 1
+  p.padding = {1, 1, 1, 1};
+  p.activation = ref::FullRange<int16_t>();
+  ASSERT_TRUE(ref::MaxPool2d(p, {x.data(), MakeShape(1, 3, 3, 1)}, {out.data(), MakeShape(1, 2, 2, 1)}).ok());
+  EXPECT_EQ(out, (std::vector<int16_t>{32767, 32767, 32767, 32767}));
+  const std::vector<int16_t> low(9, -32768);
+  ASSERT_TRUE(ref::MaxPool2d(p, {low.data(), MakeShape(1, 3, 3, 1)}, {out.data(), MakeShape(1, 2, 2, 1)}).ok());
+  EXPECT_EQ(out, (std::vector<int16_t>(4, -32768)));  // padding (implicitly lower) never wins
+  p.activation = {-100, 100};
+  ASSERT_TRUE(ref::MaxPool2d(p, {x.data(), MakeShape(1, 3, 3, 1)}, {out.data(), MakeShape(1, 2, 2, 1)}).ok());
+  EXPECT_EQ(out, (std::vector<int16_t>(4, 100)));
+}
+
+TEST(Pool16x8, GlobalAveragePoolMatchesTheTfliteMeanFormula) {
+  std::mt19937_64 rng(1607);
+  for (int i = 0; i < 40; ++i) {
+    const int32_t h = Uniform(rng, 1, 9), w = Uniform(rng, 1, 9), c = Uniform(rng, 1, 40);
+    const std::vector<int16_t> x = RandomInt16(rng, static_cast<size_t>(h) * w * c);
+    const ref::MeanQuant q{0, 0, QuantizeMultiplier(std::exp2(Uniform(rng, -30, 10) / 10.0f))};
+    std::vector<int16_t> got16(c);
+    std::vector<int8_t> got8(c);
+    ref::MeanQuant q8 = q;
+    q8.output_zero_point = RandomZeroPoint(rng);
+    q8.scale = QuantizeMultiplier(std::exp2(Uniform(rng, -100, -60) / 10.0f));
+    ASSERT_TRUE(ref::GlobalAveragePool(q, {x.data(), MakeShape(1, h, w, c)}, {got16.data(), MakeShape(1, c)}).ok());
+    ASSERT_TRUE(ref::GlobalAveragePool(q8, {x.data(), MakeShape(1, h, w, c)}, {got8.data(), MakeShape(1, c)}).ok());
+    for (int32_t ch = 0; ch < c; ++ch) {
+      int64_t sum = 0;
+      for (int32_t p = 0; p < h * w; ++p) sum += x[static_cast<size_t>(p) * c + ch];
+      const auto mean = [&](const Requantizer& r, int64_t lo, int64_t hi, int32_t zp) {
+        const int64_t a = oracle::Apply(testing_util::ToOracle(r), sum), n = int64_t{h} * w;
+        const int64_t rounded = a > 0 ? (a + n / 2) / n : (a - n / 2) / n;
+        return std::clamp(rounded + zp, lo, hi);
+      };
+      ASSERT_EQ(got16[ch], mean(q.scale, -32768, 32767, 0)) << "channel " << ch;
+      ASSERT_EQ(got8[ch], mean(q8.scale, -128, 127, q8.output_zero_point)) << "channel " << ch;
+    }
+  }
 }
 
 }  // namespace

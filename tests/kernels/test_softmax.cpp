@@ -3,6 +3,9 @@
 // within 0.55 LSB of p * 2^B (B = 15 for int16, 8 for uint8): 0.5 from the final
 // rounding plus < 0.05 from exp (relative error < 3e-7), Q5.26 logits and the
 // row reciprocal. An output whose exact value exceeds the type maximum equals it.
+//
+// Every kernel variant against the reference, bit for bit: every type,
+// scale and mask, the exp step on ties and boundaries, long rows, errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,10 +14,16 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
+#include <type_traits>
 #include <vector>
 
-#include "kernels/softmax/softmax_ref.hpp"
+#include "kernels/kernels.hpp"
+#include "kernels/fixedpoint/fixed_point_math.hpp"
 #include "kernels/softmax/softmax_params.hpp"
+#include "kernels/softmax/softmax_ref.hpp"
+#include "tests/kernels/random_quant.hpp"
+#include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::ref {
 namespace {
@@ -321,3 +330,106 @@ TEST(Softmax, RejectsBadArgumentsWithNamedErrors) {
 
 }  // namespace
 }  // namespace sqhoi::ref
+
+namespace sqhoi::kernels {
+namespace {
+
+using testing_util::RandomElem;
+using testing_util::Uniform;
+
+// ---- Every variant of kernels::Softmax against the reference ----------------
+
+SQHOI_KERNEL_VARIANT_SUITE(Variant);
+
+// Random rows of every input/output type: scales from 2^-12 to 16 logits per
+// input unit (exps flushing to zero, single-key saturation at the output
+// maximum), ties, extremes of the input type, and every mask rule.
+template <typename In, typename Out>
+void ExpectSoftmaxMatchesReference(uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < cases; ++i) {
+    ref::SoftmaxDims dims{Uniform(rng, 1, 3), Uniform(rng, 1, 9), Uniform(rng, 1, 140)};
+    if (i % 17 == 0) dims.keys = 16 * Uniform(rng, 1, 4);  // whole vectors
+    const size_t n = static_cast<size_t>(dims.batches) * dims.queries * dims.keys;
+    std::vector<In> in(n);
+    const int32_t spread = Uniform(rng, 0, 3) == 0 ? 3 : std::numeric_limits<In>::max();  // small spread: many ties
+    for (auto& x : in) {
+      if constexpr (std::is_same_v<In, int32_t>)
+        x = Uniform(rng, 0, 7) == 0 ? (Uniform(rng, 0, 1) ? INT32_MAX : INT32_MIN) : Uniform(rng, -spread, spread);
+      else
+        x = Uniform(rng, 0, 7) == 0 ? RandomElem<In>(rng) : static_cast<In>(Uniform(rng, -spread, spread));
+    }
+    ref::SoftmaxParams params;
+    ASSERT_TRUE(ref::MakeSoftmaxParams(std::exp2(static_cast<float>(Uniform(rng, -120, 35)) / 10.0f) /
+                                           (std::is_same_v<In, int32_t> ? 65536.0f : 1.0f),
+                                       1.0f, &params).ok());
+    std::vector<uint8_t> present(static_cast<size_t>(dims.keys));
+    for (auto& p : present) p = static_cast<uint8_t>(Uniform(rng, 0, 3) != 0);
+    ref::SoftmaxMask mask;
+    if (Uniform(rng, 0, 2) == 0) mask.key_present = present.data();
+    if (Uniform(rng, 0, 2) == 0) mask.valid_keys = Uniform(rng, 0, dims.keys + 2);
+    if (Uniform(rng, 0, 3) == 0) mask.window = Uniform(rng, 0, dims.keys / dims.queries);
+    std::vector<Out> want(n, Out{3}), got(n, Out{5});
+    const Status sw = ref::Softmax(params, mask, dims, in.data(), want.data());
+    const Status sg = kernels::Softmax(testing_util::TestContext(), params, mask, dims, in.data(), got.data());
+    ASSERT_EQ(sw.code, sg.code);
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    for (size_t e = 0; e < n; ++e)
+      ASSERT_EQ(int64_t{got[e]}, int64_t{want[e]}) << "softmax element " << e << " of " << dims.batches << "x"
+                                                   << dims.queries << "x" << dims.keys << " case " << i;
+  }
+}
+
+TEST_P(Variant, SoftmaxMatchesReferenceForEveryTypeScaleAndMask) {
+  ExpectSoftmaxMatchesReference<int8_t, int16_t>(91, 150);
+  ExpectSoftmaxMatchesReference<int16_t, int16_t>(92, 100);
+  ExpectSoftmaxMatchesReference<int32_t, int16_t>(93, 100);
+  ExpectSoftmaxMatchesReference<int8_t, uint8_t>(94, 100);
+  ExpectSoftmaxMatchesReference<int16_t, uint8_t>(95, 60);
+  ExpectSoftmaxMatchesReference<int32_t, uint8_t>(96, 60);
+}
+
+// The exp step on its own: exact rounding ties of RoundingDivideByPOT64
+// (multiplier 2^30, so diff * m / 2^(31 - shift) lands on halves), the -32
+// logit cut-off, every bit of k/4, and |diff| up to 2^32.
+TEST_P(Variant, SoftmaxExpOfDiffMatchesReferenceOnTiesAndBoundaries) {
+  std::vector<int64_t> diffs;
+  for (int64_t t = 0; t < 300; ++t) diffs.push_back(-t);
+  for (int64_t t = 0; t < 200; ++t) diffs.push_back(-32 - 64 * t), diffs.push_back(-(int64_t{1} << 32) + t);
+  std::mt19937_64 rng(98);
+  for (int t = 0; t < 2000; ++t) diffs.push_back(-static_cast<int64_t>(rng() % (uint64_t{1} << Uniform(rng, 1, 32))));
+  std::vector<Requantizer> scales = {{1 << 30, -5}, {1 << 30, 0}, {1 << 30, -20}, {1 << 30, 30}, {1 << 30, -31}};
+  for (int t = 0; t < 20; ++t) scales.push_back({Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -31, 30)});
+  std::vector<int32_t> got(diffs.size());
+  for (const Requantizer& s : scales) {
+    if (!SoftmaxExpOfDiffForTest(diffs.data(), static_cast<int32_t>(diffs.size()), s, got.data()))
+      GTEST_SKIP() << "no SIMD softmax in this variant";
+    for (size_t i = 0; i < diffs.size(); ++i) {
+      const int64_t scaled = ref::RoundingDivideByPOT64(diffs[i] * s.multiplier, 31 - s.shift);
+      const int32_t want = scaled < INT32_MIN ? 0 : ref::ExpOnNegativeValues(static_cast<int32_t>(scaled));
+      ASSERT_EQ(got[i], want) << "diff " << diffs[i] << " multiplier " << s.multiplier << " shift " << s.shift;
+    }
+  }
+}
+
+TEST_P(Variant, SoftmaxErrorsAndLongRowsMatchReference) {
+  ref::SoftmaxParams params;
+  ASSERT_TRUE(ref::MakeSoftmaxParams(1.0f / 64, 1.0f, &params).ok());
+  std::vector<int8_t> in(5000);
+  std::mt19937_64 rng(97);
+  for (auto& x : in) x = RandomElem<int8_t>(rng);
+  std::vector<int16_t> want(5000), got(5000);
+  ASSERT_TRUE(ref::Softmax(params, {}, {1, 1, 5000}, in.data(), want.data()).ok());  // past the SIMD buffer
+  ASSERT_TRUE(kernels::Softmax(testing_util::TestContext(), params, {}, {1, 1, 5000}, in.data(), got.data()).ok());
+  EXPECT_EQ(got, want);
+  ref::SoftmaxMask bad;
+  bad.window = 3;
+  const Status sw = ref::Softmax(params, bad, {1, 4, 10}, in.data(), want.data());
+  const Status sg = kernels::Softmax(testing_util::TestContext(), params, bad, {1, 4, 10}, in.data(), got.data());
+  EXPECT_EQ(sg.code, StatusCode::kInvalidArgument);
+  EXPECT_STREQ(sg.message, sw.message);
+  EXPECT_EQ(sg.found, sw.found);
+}
+
+}  // namespace
+}  // namespace sqhoi::kernels
