@@ -1,7 +1,7 @@
 // Conv2d entry points: the same arguments as ref::Conv2d (conv2d_ref.hpp)
 // after a KernelContext, forwarding to the best variant this CPU runs
 // (kernels/variant.hpp). Every variant is bit-exact with the scalar reference
-// (tests/kernels/test_variants.cpp); validation is the reference's own, so
+// (tests/kernels/test_conv2d.cpp); validation is the reference's own, so
 // errors are the same Status values whichever variant runs.
 //
 // Variants (this folder): conv2d_s8_{avx512vnni,avx2,neondot}.cpp for int8
