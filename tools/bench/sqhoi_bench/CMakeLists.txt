@@ -64,6 +64,12 @@ else()
 endif()
 sqhoi_desktop_target(sqhoi-bench)
 
+if(SQHOI_TESTS)
+  # Here, not in a tests/ suite: this folder is added after tests/.
+  sqhoi_add_test(test_bench_samples SOURCES ${PROJECT_SOURCE_DIR}/tests/bench/test_samples.cpp
+                 LIBS sqhoi_bench_core LABELS bench)
+endif()
+
 if(SQHOI_TESTS AND TARGET sqhoi_model_edge)
   # The emulator (cross builds) as one argument; the script splits it again.
   string(REPLACE ";" "|" emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")

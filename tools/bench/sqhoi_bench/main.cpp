@@ -200,16 +200,16 @@ int main(int argc, char** argv) {
   rt.set_observer(observer);
 
   sqhoi::bench::Report r;
-  std::vector<double> push_cpu, infer_cpu;
+  sqhoi::bench::Samples push_cpu, infer_cpu;
   for (int k = 0; k < opt.frames; ++k) {
     double c0 = sqhoi::bench::CpuMs(), t0 = sqhoi::bench::WallMs();
     Check(rt.push_frame(image(opt.warmup + k)), "push_frame");
     double t1 = sqhoi::bench::WallMs(), c1 = sqhoi::bench::CpuMs();
-    r.push_frame_samples.push_back(t1 - t0), push_cpu.push_back(c1 - c0);
+    r.push_frame_samples.Add(t1 - t0), push_cpu.Add(c1 - c0);
     c0 = sqhoi::bench::CpuMs(), t0 = sqhoi::bench::WallMs();
     Check(rt.infer(&result), "infer");
     t1 = sqhoi::bench::WallMs(), c1 = sqhoi::bench::CpuMs();
-    r.infer_samples.push_back(t1 - t0), infer_cpu.push_back(c1 - c0);
+    r.infer_samples.Add(t1 - t0), infer_cpu.Add(c1 - c0);
   }
   rt.set_observer({});
 

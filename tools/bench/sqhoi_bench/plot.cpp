@@ -52,9 +52,9 @@ std::string WritePlot(const std::string& path, const Report& r) {
   const int width = 1200, height = 760;
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   Label(img, "sqhoi-bench " + r.model + " / " + r.variant + ": " + std::to_string(r.frames) + " frames", {20, 24}, 0.6);
-  Histogram(img, {40, 60, 520, 200}, r.push_frame_samples, "push_frame latency (p50 " + Ms(r.push_frame_ms.p50) + ")",
+  Histogram(img, {40, 60, 520, 200}, r.push_frame_samples.kept(), "push_frame latency (p50 " + Ms(r.push_frame_ms.p50) + ")",
             cv::Scalar(200, 120, 40));
-  Histogram(img, {640, 60, 520, 200}, r.infer_samples, "infer latency (p50 " + Ms(r.infer_ms.p50) + ")",
+  Histogram(img, {640, 60, 520, 200}, r.infer_samples.kept(), "infer latency (p50 " + Ms(r.infer_ms.p50) + ")",
             cv::Scalar(40, 140, 220));
 
   // Per-layer p50 bars in plan order (frame plan, then clip plan), coloured by op kind.

@@ -47,19 +47,32 @@ int64_t OpMacs(const Plan& plan, const Op& op, int32_t valid) {
   });
 }
 
-Stats Summarize(std::vector<double> samples) {
+void Samples::Add(double v) {
+  ++count_;
+  sum_ += v;
+  max_ = count_ == 1 || v > max_ ? v : max_;
+  if (kept_.size() < capacity_) {
+    kept_.push_back(v);
+    return;
+  }
+  state_ = state_ * 6364136223846793005ull + 1442695040888963407ull;  // 64-bit LCG
+  const uint64_t slot = (state_ >> 11) % static_cast<uint64_t>(count_);  // keep v with probability capacity / count
+  if (slot < capacity_) kept_[static_cast<size_t>(slot)] = v;
+}
+
+Stats Summarize(const Samples& samples) {
   Stats s;
-  if (samples.empty()) return s;
-  std::sort(samples.begin(), samples.end());
+  if (samples.count() == 0) return s;
+  std::vector<double> sorted = samples.kept();
+  std::sort(sorted.begin(), sorted.end());
   const auto rank = [&](double p) {
-    const size_t n = samples.size();
+    const size_t n = sorted.size();
     size_t i = static_cast<size_t>(p * static_cast<double>(n) + 0.999999);  // nearest rank, 1-based
     i = std::clamp<size_t>(i, 1, n);
-    return samples[i - 1];
+    return sorted[i - 1];
   };
-  s.p50 = rank(0.50), s.p90 = rank(0.90), s.p99 = rank(0.99), s.max = samples.back();
-  for (double v : samples) s.mean += v;
-  s.mean /= static_cast<double>(samples.size());
+  s.p50 = rank(0.50), s.p90 = rank(0.90), s.p99 = rank(0.99), s.max = samples.max();
+  s.mean = samples.sum() / static_cast<double>(samples.count());
   return s;
 }
 
@@ -73,11 +86,12 @@ double CpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
+// Per-op reservoirs of 1024: the per-layer table quotes p50s.
 OpProfiler::OpProfiler(const Plan& plan)
-    : frame_wall_(static_cast<size_t>(plan.frame_ops.size)),
-      frame_cpu_(static_cast<size_t>(plan.frame_ops.size)),
-      clip_wall_(static_cast<size_t>(plan.clip_ops.size)),
-      clip_cpu_(static_cast<size_t>(plan.clip_ops.size)) {}
+    : frame_wall_(static_cast<size_t>(plan.frame_ops.size), Samples(1024)),
+      frame_cpu_(static_cast<size_t>(plan.frame_ops.size), Samples(1024)),
+      clip_wall_(static_cast<size_t>(plan.clip_ops.size), Samples(1024)),
+      clip_cpu_(static_cast<size_t>(plan.clip_ops.size), Samples(1024)) {}
 
 void OpProfiler::Before(const Op&) {
   start_cpu_ = CpuMs();
@@ -88,13 +102,13 @@ void OpProfiler::After(const Plan& plan, const Op& op, bool clip_plan) {
   const double wall = WallMs(), cpu = CpuMs();
   const Table<Op>& ops = clip_plan ? plan.clip_ops : plan.frame_ops;
   const size_t i = static_cast<size_t>(&op - ops.data);
-  (clip_plan ? clip_wall_ : frame_wall_)[i].push_back(wall - start_wall_);
-  (clip_plan ? clip_cpu_ : frame_cpu_)[i].push_back(cpu - start_cpu_);
+  (clip_plan ? clip_wall_ : frame_wall_)[i].Add(wall - start_wall_);
+  (clip_plan ? clip_cpu_ : frame_cpu_)[i].Add(cpu - start_cpu_);
 }
 
 void OpProfiler::Clear() {
   for (auto* table : {&frame_wall_, &frame_cpu_, &clip_wall_, &clip_cpu_})
-    for (auto& v : *table) v.clear();
+    for (auto& v : *table) v = Samples(1024);
 }
 
 void BeforeOpHook(void* context, const Plan&, const Op& op, bool, const uint8_t*) {

@@ -38,7 +38,7 @@ struct Report {
   Peak peak;
   std::vector<LayerRow> layers;
   std::vector<KindRow> kinds;
-  std::vector<double> push_frame_samples, infer_samples;  // wall ms per frame (for the plot)
+  Samples push_frame_samples, infer_samples;  // wall ms per frame (the plot's histograms)
 
   double Gmacs(int64_t macs, double ms) const { return ms > 0 ? static_cast<double>(macs) / ms * 1e-6 : 0; }
   // Achieved rate per CPU-second over the single-core peak.
