@@ -1,7 +1,8 @@
 // Counts every heap allocation in the test binary while armed: replacement
 // operator new/delete (all forms) and malloc/calloc/realloc/aligned_alloc
-// interposed over glibc's (not under AddressSanitizer, which owns malloc;
-// there operator new still counts). Include in exactly one translation unit.
+// interposed over glibc's; under AddressSanitizer, which owns malloc, its
+// allocator hook counts every malloc-family call instead (operator new too).
+// Include in exactly one translation unit.
 #pragma once
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -39,6 +40,17 @@ struct HeapCounter {
   long calls() const { return g_heap_calls; }
 };
 }  // namespace sqhoi::testing
+
+#if !SQHOI_COUNT_MALLOC
+// From libasan (sanitizer/allocator_interface.h, which gcc does not ship).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace sqhoi::testing {
+inline void CountAsanMalloc(const volatile void*, size_t) { CountHeap(); }
+inline void IgnoreAsanFree(const volatile void*) {}
+inline const int g_asan_hooks_installed = __sanitizer_install_malloc_and_free_hooks(CountAsanMalloc, IgnoreAsanFree);
+}  // namespace sqhoi::testing
+#endif
 
 #if SQHOI_COUNT_MALLOC
 extern "C" void* malloc(size_t n) { sqhoi::testing::CountHeap(); return __libc_malloc(n); }
