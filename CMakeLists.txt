@@ -25,6 +25,7 @@ else()
 endif()
 option(SQHOI_TESTS "Build the test suites" ${SQHOI_TESTS_DEFAULT})
 option(SQHOI_FIRMWARE "Build the bare-metal firmware example (cross/firmware)" OFF)
+option(SQHOI_FUZZ "Build the libFuzzer harnesses (tests/fuzz; clang: cmake --preset fuzz)" OFF)
 option(SQHOI_INSTALL "Generate install rules and the sqhoi CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

@@ -203,8 +203,11 @@ Status CheckOp(const Plan& p, const ConvOp& c) {
   if (c.stride_h < 1 || c.stride_w < 1 || c.pad_top < 0 || c.pad_left < 0) return Invalid("conv: stride or padding");
   if (c.pad_top >= w[1] || c.pad_left >= w[2]) return Invalid("conv: padding not below kernel size");
   // PyTorch's symmetric padding: out = (in + 2 pad - kernel) / stride + 1.
-  if (out[0] != (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1) return Invalid("conv: output height", (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1, out[0]);
-  if (out[1] != (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1) return Invalid("conv: output width", (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1, out[1]);
+  // In int64: in + 2 pad overflows int32 for pads near INT32_MAX.
+  const int64_t out_h = (int64_t{in[0]} + 2 * int64_t{c.pad_top} - w[1]) / c.stride_h + 1;
+  const int64_t out_w = (int64_t{in[1]} + 2 * int64_t{c.pad_left} - w[2]) / c.stride_w + 1;
+  if (out[0] != out_h) return Invalid("conv: output height", out_h, out[0]);
+  if (out[1] != out_w) return Invalid("conv: output width", out_w, out[1]);
   SQHOI_RETURN_IF_ERROR(CheckRequantTable(p, c.requant_offset, w[0], false,
                                           "conv: requantizers outside blob, or an entry's multiplier or shift invalid"));
   SQHOI_RETURN_IF_ERROR(CheckAct(c.act, T(p, c.output).dtype, "conv: activation range outside the output dtype or min > max"));
@@ -220,8 +223,10 @@ Status CheckOp(const Plan& p, const MaxPoolOp& m) {
   if (m.kernel_h < 1 || m.kernel_w < 1 || m.stride_h < 1 || m.stride_w < 1 || m.pad_top < 0 || m.pad_left < 0 ||
       m.pad_top >= m.kernel_h || m.pad_left >= m.kernel_w)
     return Invalid("max_pool: kernel, stride or padding");
-  if (out[0] != (in[0] + 2 * m.pad_top - m.kernel_h) / m.stride_h + 1) return Invalid("max_pool: output height", (in[0] + 2 * m.pad_top - m.kernel_h) / m.stride_h + 1, out[0]);
-  if (out[1] != (in[1] + 2 * m.pad_left - m.kernel_w) / m.stride_w + 1) return Invalid("max_pool: output width", (in[1] + 2 * m.pad_left - m.kernel_w) / m.stride_w + 1, out[1]);
+  const int64_t out_h = (int64_t{in[0]} + 2 * int64_t{m.pad_top} - m.kernel_h) / m.stride_h + 1;
+  const int64_t out_w = (int64_t{in[1]} + 2 * int64_t{m.pad_left} - m.kernel_w) / m.stride_w + 1;
+  if (out[0] != out_h) return Invalid("max_pool: output height", out_h, out[0]);
+  if (out[1] != out_w) return Invalid("max_pool: output width", out_w, out[1]);
   return Status::Ok();
 }
 
@@ -489,7 +494,7 @@ Status ValidatePlan(const Plan& p) {
   if (p.version != kPlanVersion) return Invalid("plan: version mismatch", kPlanVersion, p.version);
   if (FindTarget(p.target) == nullptr) return Invalid("plan: target unknown", 0, static_cast<int64_t>(p.target));
   const ModelConfig& c = p.config;
-  if (c.frames < 1 || c.window < 1 || c.segments * c.window != c.frames)
+  if (c.frames < 1 || c.window < 1 || int64_t{c.segments} * c.window != c.frames)
     return Invalid("plan: config frames != segments * window", c.frames, int64_t{c.segments} * c.window);
   if (c.image_height < 1 || c.image_width < 1 || c.d_model < 1) return Invalid("plan: config image size or d_model");
   if (c.verbs < 1 || c.verbs > kMaxClasses) return Invalid("plan: config verbs not in 1..kMaxClasses", kMaxClasses, c.verbs);

@@ -14,6 +14,7 @@ packages=(
   python3-torch python3-numpy
   crossbuild-essential-arm64 qemu-user qemu-system-arm
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
+  clang libclang-rt-14-dev
 )
 
 if [ "${1:-}" = "--peers" ]; then
