@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <random>
@@ -48,7 +50,11 @@ void AppendFrame(const cv::Mat& bgr, int32_t size, std::vector<uint8_t>* out) {
 // Clips of T consecutive frames from one video; the last partial clip is a
 // warm-up clip (valid < T, padding frames zero).
 std::vector<CalibrationClip> VideoClips(const std::string& path, int32_t frames, int32_t size) {
-  cv::VideoCapture cap(path);
+  // FFmpeg only, its log quiet: a corrupt file gets this one error, not
+  // GStreamer's and libavformat's warnings first.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  cv::VideoCapture cap(path, cv::CAP_FFMPEG);
   if (!cap.isOpened()) throw LoadError("calibration: cannot open video '" + path + "'");
   std::vector<CalibrationClip> clips;
   CalibrationClip cur;

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <optional>
@@ -97,7 +98,11 @@ class ClipSource : public FrameSource {
 class VideoSource : public FrameSource {
  public:
   VideoSource(const std::string& path, int size) : path_(path), size_(size) {
-    if (!cap_.open(path)) throw std::runtime_error("--video: OpenCV cannot open '" + path + "'");
+    // FFmpeg only, its log quiet: a corrupt file gets sqhoi's one error, not
+    // GStreamer's and libavformat's warnings first.
+    setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    if (!cap_.open(path, cv::CAP_FFMPEG)) throw std::runtime_error("--video: OpenCV cannot open '" + path + "'");
   }
   const char* describe() const override { return path_.c_str(); }
   bool next(std::vector<uint8_t>* rgb) override {
