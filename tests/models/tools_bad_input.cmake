@@ -12,6 +12,16 @@ set(cases
   "geometry render help|${RENDER}|--help|usage: sqhoi-geometry-render|ok"
   "geometry render unknown extension|${RENDER}|${OUT}/image.xyz|cannot write|fail")
 file(MAKE_DIRECTORY ${OUT})
+# Not a video: the demo's one error and nothing from OpenCV, GStreamer or libavformat before it.
+string(RANDOM LENGTH 3000 garbage)
+file(WRITE ${OUT}/corrupt.mp4 "${garbage}")
+execute_process(COMMAND ${DEMO} --video ${OUT}/corrupt.mp4 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
+                TIMEOUT 120)
+string(STRIP "${err}" err_stripped)
+if(rc EQUAL 0 OR NOT err_stripped MATCHES "^sqhoi-demo: --video: OpenCV cannot open '[^\n]*'$")
+  message(FATAL_ERROR "corrupt video: expected exactly sqhoi-demo's one error line (exit ${rc}):\n${err}")
+endif()
+message(STATUS "corrupt video: exit ${rc}, one error line")
 foreach(c ${cases})
   string(REPLACE "|" ";" fields "${c}")
   list(GET fields 0 what)
