@@ -25,6 +25,7 @@ else()
 endif()
 option(SQHOI_TESTS "Build the test suites" ${SQHOI_TESTS_DEFAULT})
 option(SQHOI_FIRMWARE "Build the bare-metal firmware example (cross/firmware)" OFF)
+option(SQHOI_FUZZ "Build the libFuzzer harnesses (tests/fuzz; clang: cmake --preset fuzz)" OFF)
 option(SQHOI_INSTALL "Generate install rules and the sqhoi CMake package" ${PROJECT_IS_TOP_LEVEL})
 # SQHOI_MODELS: build sqhoi's own model packages (models/) and the desktop tools
 # that link them (tools/). Off (the default as a subproject): the libraries and,
