@@ -63,7 +63,7 @@ void PrepareBlock(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, int32
 // Writes pixel p's encoded window (K elements) of `input` to dst.
 template <class Isa, typename TSrc>
 void GatherWindow(const ConvJob& j, const TSrc* input, int64_t p, const typename Isa::Elem* pad_pixel,
-                  typename Isa::Elem* dst) {
+                  typename Isa::Elem* __restrict dst) {  // a scratch row: never the input or the pad pixel
   const int32_t ox = static_cast<int32_t>(p % j.out_w);
   const int64_t t = p / j.out_w;
   const int32_t oy = static_cast<int32_t>(t % j.out_h);

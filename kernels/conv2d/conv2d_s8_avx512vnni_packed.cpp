@@ -78,29 +78,47 @@ struct GroupConstants {
 };
 static_assert(sizeof(GroupConstants) <= kPackGroupBytes, "PackedConvScratch sizes the group constants");
 
+// 16 lanes at a time: the {multiplier, shift} pairs deinterleaved, lanes past
+// out_c zero. Once per super-tile and group, so cheap next to a tile even
+// when small weights make the super-tiles short (PackedConvScratch).
 void PrepareGroup(const PackedConvJob& pj, int32_t c0, GroupConstants& g) {
   const ConvJob& j = pj.conv;
-  g.any_left_shift = false;
-  for (int32_t i = 0; i < kTileBlocks * kPackLanes; ++i) {
-    const int32_t c = c0 + i;
-    if (c >= j.out_c) {
-      g.bias_corr[i] = g.multiplier[i] = g.left_shift[i] = g.right_shift[i] = g.right_mask[i] = 0;
-      continue;
-    }
-    const int32_t shift = j.requant[2 * c + 1];
-    g.bias_corr[i] = pj.bias_corr[c];
-    g.multiplier[i] = j.requant[2 * c];
-    g.left_shift[i] = shift > 0 ? shift : 0;
-    g.right_shift[i] = shift > 0 ? 0 : -shift;
-    g.right_mask[i] = static_cast<int32_t>((uint32_t{1} << g.right_shift[i]) - 1u);
-    g.any_left_shift = g.any_left_shift || shift > 0;
+  const auto lanes = [](int32_t k) {  // the first k of 16 lanes
+    return k >= 16 ? __mmask16{0xFFFF} : k <= 0 ? __mmask16{0} : static_cast<__mmask16>((1u << k) - 1u);
+  };
+  const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+  const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+  const __m512i zero = _mm512_setzero_si512(), one = Broadcast(1);
+  __mmask16 any_left = 0;
+  for (int b = 0; b < kTileBlocks; ++b) {
+    const int32_t c = c0 + b * kPackLanes, n = j.out_c - c;  // real lanes of this block
+    const __mmask16 m = lanes(n);
+    const __m512i lo = _mm512_maskz_loadu_epi32(lanes(2 * n), m != 0 ? j.requant + 2 * int64_t{c} : j.requant);
+    const __m512i hi = _mm512_maskz_loadu_epi32(lanes(2 * n - 16), n > 8 ? j.requant + 2 * int64_t{c} + 16 : j.requant);
+    const __m512i multiplier = _mm512_permutex2var_epi32(lo, even, hi);
+    const __m512i shift = _mm512_permutex2var_epi32(lo, odd, hi);
+    const __m512i left = _mm512_max_epi32(shift, zero);
+    const __m512i right = _mm512_max_epi32(_mm512_sub_epi32(zero, shift), zero);
+    const int lane = b * kPackLanes;
+    _mm512_store_si512(g.bias_corr + lane, _mm512_maskz_loadu_epi32(m, m != 0 ? pj.bias_corr + c : pj.bias_corr));
+    _mm512_store_si512(g.multiplier + lane, multiplier);
+    _mm512_store_si512(g.left_shift + lane, left);
+    _mm512_store_si512(g.right_shift + lane, right);
+    _mm512_store_si512(g.right_mask + lane, _mm512_sub_epi32(_mm512_sllv_epi32(one, right), one));  // 2^right - 1
+    any_left = any_left | _mm512_cmpgt_epi32_mask(shift, zero);
   }
+  g.any_left_shift = any_left != 0;
 }
+
+// Forced inline into Tile (Microkernel, Store16): GCC's size heuristics
+// otherwise may keep them out of line, passing the 24 accumulators through
+// memory (measured: every conv 2-3x slower).
+#define SQHOI_PACKED_INLINE inline __attribute__((always_inline))
 
 // acc[p][b] = sum over depth of rows[p] x weights of block b (16 channels).
 template <int kBlocks>
-inline void Microkernel(const uint8_t* const a[kTilePixels], const int8_t* w, int64_t block_bytes, int32_t steps,
-                        __m512i acc[kTilePixels][kBlocks]) {
+SQHOI_PACKED_INLINE void Microkernel(const uint8_t* const a[kTilePixels], const int8_t* w, int64_t block_bytes,
+                                     int32_t steps, __m512i acc[kTilePixels][kBlocks]) {
 #pragma GCC unroll 8
   for (int p = 0; p < kTilePixels; ++p)
 #pragma GCC unroll 4
@@ -120,33 +138,55 @@ inline void Microkernel(const uint8_t* const a[kTilePixels], const int8_t* w, in
   }
 }
 
+// The job's epilogue scalars, read once per call into a local copy per tile:
+// the output stores (int8 through any pointer) could alias the job, so
+// reading them from it would reload them after every store.
+struct Epilogue {
+  int32_t zp, lo, hi;  // output zero point, the conv clamp less zp
+  const int8_t* residual;
+  const int16_t* residual16;
+  int8_t* output;
+  int16_t* output16;
+  int32_t out_c;
+  AddConstants add;
+};
+
+Epilogue MakeEpilogue(const ConvJob& j) {
+  Epilogue e;
+  e.zp = j.output_zero_point, e.lo = j.min - j.output_zero_point, e.hi = j.max - j.output_zero_point;
+  e.residual = j.residual.input, e.residual16 = j.residual.input16;
+  e.output = j.output, e.output16 = j.output16;
+  e.out_c = j.out_c;
+  e.add = MakeAddConstants(j.residual);
+  return e;
+}
+
+// Requantize (the group's per-channel constants of block b), clamp, add the
+// residual, store 16 channels at `offset`.
 template <bool kLeftShift>
-inline void Store16(const ConvJob& j, const GroupConstants& g, int b, __m512i acc, int64_t offset, __mmask16 m) {
-  const int lane = b * kPackLanes;
-  __m512i x = _mm512_add_epi32(acc, _mm512_load_si512(g.bias_corr + lane));
-  x = MultiplyByQuantizedMultiplier<kLeftShift>(x, _mm512_load_si512(g.multiplier + lane),
-                                                _mm512_load_si512(g.left_shift + lane),
-                                                _mm512_load_si512(g.right_shift + lane),
-                                                _mm512_load_si512(g.right_mask + lane));
-  x = ClampAddZeroPoint(x, j.output_zero_point, j.min, j.max);
-  if (j.residual.input != nullptr || j.residual.input16 != nullptr) {
-    const __m512i r = j.residual.input != nullptr
-                          ? _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, j.residual.input + offset))
-                          : _mm512_cvtepi16_epi32(_mm256_maskz_loadu_epi16(m, j.residual.input16 + offset));
-    x = AddElement(x, r, j.residual);
-  }
-  if (j.output16 != nullptr)  // int16 output (16x8 stem); min/max are within int16
-    _mm256_mask_storeu_epi16(j.output16 + offset, m, _mm512_cvtepi32_epi16(x));
+SQHOI_PACKED_INLINE void Store16(const Epilogue& e, const __m512i k[5], __m512i acc, int64_t offset, __mmask16 m) {
+  __m512i x = _mm512_add_epi32(acc, k[0]);
+  x = MultiplyByQuantizedMultiplierNonNegative<kLeftShift>(x, k[1], k[2], k[3], k[4]);  // CheckRequantizer: >= 0
+  x = _mm512_add_epi32(_mm512_min_epi32(_mm512_max_epi32(x, Broadcast(e.lo)), Broadcast(e.hi)), Broadcast(e.zp));
+  if (e.residual != nullptr)
+    x = AddElement(x, _mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, e.residual + offset)), e.add);
+  else if (e.residual16 != nullptr)
+    x = AddElement(x, _mm512_cvtepi16_epi32(_mm256_maskz_loadu_epi16(m, e.residual16 + offset)), e.add);
+  if (e.output16 != nullptr)  // int16 output (16x8 stem); min/max are within int16
+    _mm256_mask_storeu_epi16(e.output16 + offset, m, _mm512_cvtepi32_epi16(x));
   else
-    _mm_mask_storeu_epi8(j.output + offset, m, _mm512_cvtepi32_epi8(x));
+    _mm_mask_storeu_epi8(e.output + offset, m, _mm512_cvtepi32_epi8(x));
 }
 
 // One tile: `pixels` (<= 6) real pixels from p0, channels c0.. (kBlocks x 16).
 // The accumulators leave the registers once, into `spill` (scratch), for the
 // epilogue: 24 live vectors plus its temporaries exceed the 32 zmm registers.
+// Never inlined: one function per tile shape whatever GCC does with the
+// caller (inlined into it, conv1 measured 3-5% slower).
 template <int kBlocks, bool kLeftShift>
-void Tile(const PackedConvJob& pj, const GroupConstants& g, const uint8_t* const a[kTilePixels], int64_t p0,
-          int pixels, int32_t c0, __m512i* spill) {
+__attribute__((noinline)) void Tile(const PackedConvJob& pj, const Epilogue& epilogue, const GroupConstants& g,
+                                    const uint8_t* const a[kTilePixels], int64_t p0, int pixels, int32_t c0,
+                                    __m512i* spill) {
   const ConvJob& j = pj.conv;
   const int32_t steps = RoundUpTo(j.k_h * j.k_w * j.in_c, kPackDepthStep) / kPackDepthStep;
   const int64_t block_bytes = int64_t{steps} * 64;
@@ -157,23 +197,27 @@ void Tile(const PackedConvJob& pj, const GroupConstants& g, const uint8_t* const
   for (int p = 0; p < kTilePixels; ++p)
 #pragma GCC unroll 4
     for (int b = 0; b < kBlocks; ++b) _mm512_store_si512(spill + p * kBlocks + b, acc[p][b]);
+  const Epilogue e = epilogue;  // local: not reloaded after each store
   for (int b = 0; b < kBlocks; ++b) {
-    const int32_t left = j.out_c - (c0 + b * kPackLanes);
+    const int32_t left = e.out_c - (c0 + b * kPackLanes);
     const __mmask16 m = left >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << left) - 1);
+    const int lane = b * kPackLanes;
+    const __m512i k[5] = {_mm512_load_si512(g.bias_corr + lane), _mm512_load_si512(g.multiplier + lane),
+                          _mm512_load_si512(g.left_shift + lane), _mm512_load_si512(g.right_shift + lane),
+                          _mm512_load_si512(g.right_mask + lane)};
     for (int p = 0; p < pixels; ++p)
-      Store16<kLeftShift>(j, g, b, _mm512_load_si512(spill + p * kBlocks + b), (p0 + p) * j.out_c + c0 + b * kPackLanes,
-                          m);
+      Store16<kLeftShift>(e, k, _mm512_load_si512(spill + p * kBlocks + b), (p0 + p) * e.out_c + c0 + lane, m);
   }
 }
 
 template <bool kLeftShift>
-void TileFor(int blocks, const PackedConvJob& pj, const GroupConstants& g, const uint8_t* const a[kTilePixels],
-             int64_t p0, int pixels, int32_t c0, __m512i* spill) {
+void TileFor(int blocks, const PackedConvJob& pj, const Epilogue& e, const GroupConstants& g,
+             const uint8_t* const a[kTilePixels], int64_t p0, int pixels, int32_t c0, __m512i* spill) {
   switch (blocks) {
-    case 1: return Tile<1, kLeftShift>(pj, g, a, p0, pixels, c0, spill);
-    case 2: return Tile<2, kLeftShift>(pj, g, a, p0, pixels, c0, spill);
-    case 3: return Tile<3, kLeftShift>(pj, g, a, p0, pixels, c0, spill);
-    default: return Tile<4, kLeftShift>(pj, g, a, p0, pixels, c0, spill);
+    case 1: return Tile<1, kLeftShift>(pj, e, g, a, p0, pixels, c0, spill);
+    case 2: return Tile<2, kLeftShift>(pj, e, g, a, p0, pixels, c0, spill);
+    case 3: return Tile<3, kLeftShift>(pj, e, g, a, p0, pixels, c0, spill);
+    default: return Tile<4, kLeftShift>(pj, e, g, a, p0, pixels, c0, spill);
   }
 }
 
@@ -194,6 +238,7 @@ void Conv2dAvx512VnniPacked(const PackedConvJob& pj, int64_t pixel_begin, int64_
     pad_pixel[i] = static_cast<uint8_t>(
         (j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point)) ^ 0x80);
   const int32_t blocks = RoundUpTo(j.out_c, kPackLanes) / kPackLanes;
+  const Epilogue e = MakeEpilogue(j);
 
   for (int64_t s0 = pixel_begin; s0 < pixel_end; s0 += super_pixels) {
     const int32_t n = static_cast<int32_t>(pixel_end - s0 < super_pixels ? pixel_end - s0 : super_pixels);
@@ -208,9 +253,9 @@ void Conv2dAvx512VnniPacked(const PackedConvJob& pj, int64_t pixel_begin, int64_
         for (int p = 0; p < kTilePixels; ++p)  // missing pixels repeat the last row, results dropped
           a[p] = rows + int64_t{t0 + (p < pixels ? p : pixels - 1)} * row_stride;
         if (g.any_left_shift)
-          TileFor<true>(nb, pj, g, a, s0 + t0, pixels, c0, spill);
+          TileFor<true>(nb, pj, e, g, a, s0 + t0, pixels, c0, spill);
         else
-          TileFor<false>(nb, pj, g, a, s0 + t0, pixels, c0, spill);
+          TileFor<false>(nb, pj, e, g, a, s0 + t0, pixels, c0, spill);
       }
     }
   }

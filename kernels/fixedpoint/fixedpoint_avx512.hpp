@@ -30,6 +30,19 @@ inline __m512i SaturatingRoundingDoublingHighMul(__m512i a, __m512i b) {
   return _mm512_mask_mov_epi32(high, both_min, Broadcast(INT32_MAX));
 }
 
+// SaturatingRoundingDoublingHighMul for b >= 0, as every requantizer's
+// multiplier is (CheckRequantizer, kernels/params.hpp): b is never INT32_MIN,
+// so the INT32_MIN * INT32_MIN saturation cannot occur and is not tested for
+// (two compares and a masked move per call, measured 2-8% of the conv, linear
+// and add kernels' time; docs/bench.md).
+inline __m512i SaturatingRoundingDoublingHighMulNonNegative(__m512i a, __m512i b) {
+  const __m512i nudge = Broadcast64(int64_t{1} << 30);
+  const __m512i even = _mm512_srli_epi64(_mm512_add_epi64(_mm512_mul_epi32(a, b), nudge), 31);
+  const __m512i odd = _mm512_srli_epi64(
+      _mm512_add_epi64(_mm512_mul_epi32(_mm512_srli_epi64(a, 32), _mm512_srli_epi64(b, 32)), nudge), 31);
+  return _mm512_mask_blend_epi32(0xAAAA, even, _mm512_slli_epi64(odd, 32));
+}
+
 // x / 2^exponent rounded to nearest, ties away from zero, per-lane exponent
 // in [0, 31]; `mask` = 2^exponent - 1 (RightShiftMask) when precomputed.
 inline __m512i RoundingDivideByPOT(__m512i x, __m512i exponent, __m512i mask) {
@@ -83,6 +96,15 @@ inline __m512i MultiplyByQuantizedMultiplier(__m512i x, __m512i multiplier, __m5
                                              __m512i mask) {
   const __m512i v = kLeftShift ? SaturatingLeftShift(x, left) : x;
   return RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(v, multiplier), right, mask);
+}
+
+// The same for multiplier >= 0 (a requantizer that passed CheckRequantizer:
+// conv, fully connected, add, matmul), with the same bits.
+template <bool kLeftShift = true>
+inline __m512i MultiplyByQuantizedMultiplierNonNegative(__m512i x, __m512i multiplier, __m512i left, __m512i right,
+                                                        __m512i mask) {
+  const __m512i v = kLeftShift ? SaturatingLeftShift(x, left) : x;
+  return RoundingDivideByPOT(SaturatingRoundingDoublingHighMulNonNegative(v, multiplier), right, mask);
 }
 
 inline __m512i MultiplyByQuantizedMultiplier(__m512i x, __m512i multiplier, __m512i left, __m512i right) {

@@ -54,7 +54,9 @@ void StoreRow(const MatMulJob& j, int32_t h, int32_t r, const int32_t* acc) {
   const int64_t base = int64_t{h} * j.c_head + int64_t{r} * j.c_row;
   for (int32_t c = 0; c < j.n; c += 16) {
     const __mmask16 m = j.n - c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << (j.n - c)) - 1);
-    __m512i x = MultiplyByQuantizedMultiplier<true>(_mm512_maskz_loadu_epi32(m, acc + c), mult, left, right, mask);
+    // CheckRequantizer (ValidateMatMul): multiplier >= 0.
+    __m512i x = MultiplyByQuantizedMultiplierNonNegative<true>(_mm512_maskz_loadu_epi32(m, acc + c), mult, left, right,
+                                                               mask);
     x = ClampAddZeroPoint(x, j.c_zero_point, j.min, j.max);
     if (j.c_type == MatElem::kInt16)
       _mm256_mask_storeu_epi16(static_cast<int16_t*>(j.c) + base + c, m, _mm512_cvtepi32_epi16(x));
