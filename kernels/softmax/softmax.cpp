@@ -1,19 +1,11 @@
 #include "kernels/softmax/softmax.hpp"
 
 #include <cstdint>
-#include <type_traits>
 
 #include "kernels/softmax/softmax_job.hpp"
 
 namespace sqhoi::kernels {
 namespace {
-
-template <typename In>
-constexpr simd::SoftmaxInput SoftmaxInputOf() {
-  if constexpr (std::is_same_v<In, int8_t>) return simd::SoftmaxInput::kInt8;
-  if constexpr (std::is_same_v<In, int16_t>) return simd::SoftmaxInput::kInt16;
-  return simd::SoftmaxInput::kInt32;
-}
 
 template <typename In, typename Out>
 Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
@@ -24,9 +16,9 @@ Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& p
     SQHOI_RETURN_IF_ERROR(CheckScratch(context, SoftmaxScratchBytes(dims, KernelVariant::kAvx512Vnni),
                                        "softmax: scratch smaller than SoftmaxScratchBytes"));
     simd::SoftmaxJob j;
-    j.input = input, j.input_type = SoftmaxInputOf<In>();
+    j.input = input, j.input_type = simd::ElementTypeOf<In>();
     j.output = output;
-    j.output_type = std::is_same_v<Out, uint8_t> ? simd::SoftmaxOutput::kUInt8 : simd::SoftmaxOutput::kInt16;
+    j.output_type = simd::ElementTypeOf<Out>();
     j.batches = dims.batches, j.queries = dims.queries, j.keys = dims.keys;
     j.multiplier = params.logit_scale.multiplier, j.shift = params.logit_scale.shift;
     j.key_present = mask.key_present, j.valid_keys = mask.valid_keys, j.window = mask.window;
@@ -62,12 +54,7 @@ bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantiz
                  const ref::SoftmaxDims& dims, const In* input, Out* output) {                               \
     return SoftmaxDispatch<In, Out>(context, params, mask, dims, input, output);                             \
   }
-SQHOI_SOFTMAX_OVERLOAD(int8_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int16_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int32_t, int16_t)
-SQHOI_SOFTMAX_OVERLOAD(int8_t, uint8_t)
-SQHOI_SOFTMAX_OVERLOAD(int16_t, uint8_t)
-SQHOI_SOFTMAX_OVERLOAD(int32_t, uint8_t)
+SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_OVERLOAD)
 #undef SQHOI_SOFTMAX_OVERLOAD
 
 }  // namespace sqhoi::kernels
