@@ -50,11 +50,12 @@ function(sqhoi_add_package_tests)
 
   if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
     # cross/consumer for this target with the install but no host tools: a clear error.
+    # (CMake wraps the message at spaces wherever the paths end: the regex spans words only.)
     add_test(NAME package_without_host_tools_says_so
       COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/cross/consumer -DBUILD=${work}/no_tools
               "-DARGS=-DCMAKE_TOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE}|-Dsqhoi_DIR=${prefix}/lib/cmake/sqhoi|-DSQHOI_TRAINED_EDGE_DIR=${PROJECT_SOURCE_DIR}/models/trained/edge"
               -DEXPECT=configure_error
-              "-DREGEX=no host sqhoi-(codegen|synth)\\..*It runs on the build host.*sqhoiTools_DIR"
+              "-DREGEX=sqhoi-(codegen|synth)\\..*runs.*build.*host.*-DsqhoiTools_DIR=<host"
               -P ${SQHOI_PACKAGE_TESTS_DIR}/run_project.cmake)
     set_tests_properties(package_without_host_tools_says_so PROPERTIES FIXTURES_REQUIRED sqhoi_cross_install
       LABELS package)
