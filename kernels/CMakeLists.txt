@@ -3,7 +3,7 @@
 # pool/). In each: <op>_ref.* is the scalar contract, <op>.* the entry points
 # (KernelContext first, a *ScratchBytes twin), <op>_<types>_<isa>.cpp the
 # bit-exact SIMD variants. variant.cpp picks the ISA; fixedpoint/ holds the
-# primitives (scalar, AVX-512, AVX2, NEON) under one name each.
+# primitives (scalar, AVX-512, AVX2, NEON, Helium) under one name each.
 # Freestanding: no heap, no exceptions, no RTTI, no double.
 set(SQHOI_KERNEL_OPS conv2d fully_connected matmul softmax layernorm elementwise pool)
 set(SQHOI_KERNEL_SOURCES variant.cpp)
@@ -36,6 +36,20 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_sources(sqhoi_kernels PRIVATE ${neon_sources})
   set_source_files_properties(${neon_sources} PROPERTIES COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
   target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_NEON_KERNELS=1)
+else()
+  # Helium (MVE integer): part of the core's -mcpu (cortex-m55 with a
+  # hard-float ABI sets __ARM_FEATURE_MVE), so no per-file flags.
+  include(CheckCXXSourceCompiles)
+  check_cxx_source_compiles("#include <arm_mve.h>
+#if !defined(__ARM_FEATURE_MVE) || !(__ARM_FEATURE_MVE & 1)
+#error no MVE integer
+#endif
+int main() { return 0; }" SQHOI_HAVE_MVE)
+  if(SQHOI_HAVE_MVE)
+    target_sources(sqhoi_kernels PRIVATE conv2d/conv2d_s8_helium.cpp conv2d/conv2d_s16_helium.cpp
+      matmul/matmul_helium.cpp)
+    target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_HELIUM_KERNELS=1)
+  endif()
 endif()
 
 # Stack proof: every kernel function's frame (GCC/Clang -fstack-usage writes

@@ -57,12 +57,16 @@ bool Detect(KernelVariant v) {
       return true;  // built with +dotprod for a target that has it
 #endif
 #endif
+#if defined(SQHOI_HELIUM_KERNELS)
+    case KernelVariant::kHelium: return true;  // -mcpu=cortex-m55: MVE is in every such core
+#endif
     default: return false;
   }
 }
 
 KernelVariant DetectBest() {
-  constexpr KernelVariant kPreference[] = {KernelVariant::kAvx512Vnni, KernelVariant::kNeonDot, KernelVariant::kAvx2};
+  constexpr KernelVariant kPreference[] = {KernelVariant::kAvx512Vnni, KernelVariant::kNeonDot,
+                                           KernelVariant::kHelium, KernelVariant::kAvx2};
   for (KernelVariant v : kPreference)
     if (Detect(v)) return v;
   return KernelVariant::kScalar;
@@ -80,6 +84,7 @@ const char* KernelVariantName(KernelVariant variant) {
     case KernelVariant::kAvx2: return "avx2";
     case KernelVariant::kAvx512Vnni: return "avx512vnni";
     case KernelVariant::kNeonDot: return "neon-dot";
+    case KernelVariant::kHelium: return "helium";
   }
   return "unknown";
 }

@@ -1,7 +1,8 @@
 // Which SIMD variant the kernel entry points run: the ISA choice of the
 // whole library, in one place. On x86-64, cpuid + xgetbv at the first call
 // (AVX-512 VNNI, else AVX2, else scalar); on aarch64, the dot-product build
-// (HWCAP_ASIMDDP checked on Linux); elsewhere scalar. The choice is cached in
+// (HWCAP_ASIMDDP checked on Linux); on Armv8.1-M, the MVE build
+// (__ARM_FEATURE_MVE: fixed by -mcpu, no run-time check); elsewhere scalar. The choice is cached in
 // a constant-initialized atomic; SetKernelVariant overrides it (tests, bench).
 // Every variant is bit-exact with the scalar reference (kernels/<op>/*_ref).
 #pragma once
@@ -17,8 +18,9 @@ enum class KernelVariant : int32_t {
   kAvx2 = 1,        // kernels/<op>/<op>_*_avx2.cpp
   kAvx512Vnni = 2,  // kernels/<op>/<op>_*_avx512*.cpp
   kNeonDot = 3,     // kernels/<op>/<op>_*_neon*.cpp
+  kHelium = 4,      // kernels/<op>/<op>_*_helium.cpp (Cortex-M55 MVE)
 };
-inline constexpr int32_t kKernelVariantCount = 4;
+inline constexpr int32_t kKernelVariantCount = 5;
 
 const char* KernelVariantName(KernelVariant variant);
 // Compiled into this build and supported by this CPU (and its OS).

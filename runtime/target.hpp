@@ -31,7 +31,7 @@ struct TargetInfo {
 // A portable package runs wherever the build's best variant lands, so its
 // scratch covers every variant; an ISA target's covers that ISA and what a
 // test or bench may select below it on the same CPU (SetKernelVariant);
-// cortex-m55 runs the scalar reference only (Helium variants: issue #22).
+// cortex-m55 runs Helium (MVE, in every Cortex-M55 build) or the reference.
 inline constexpr KernelVariantSet kX86Variants = VariantBit(kernels::KernelVariant::kScalar) |
                                                 VariantBit(kernels::KernelVariant::kAvx2) |
                                                 VariantBit(kernels::KernelVariant::kAvx512Vnni);
@@ -47,8 +47,9 @@ inline constexpr TargetInfo kTargets[] = {
     {Target::kAarch64DotProd, "kAarch64DotProd", "aarch64-dotprod", kernels::KernelVariant::kNeonDot,
      VariantBit(kernels::KernelVariant::kScalar) | VariantBit(kernels::KernelVariant::kNeonDot), WeightLayout::kPlain,
      "runtime: package target aarch64-dotprod needs the Armv8.2 dot product (ASIMDDP), which this CPU or build lacks"},
-    {Target::kCortexM55, "kCortexM55", "cortex-m55", kernels::KernelVariant::kScalar,
-     VariantBit(kernels::KernelVariant::kScalar), WeightLayout::kPlain, nullptr},
+    {Target::kCortexM55, "kCortexM55", "cortex-m55", kernels::KernelVariant::kHelium,
+     VariantBit(kernels::KernelVariant::kScalar) | VariantBit(kernels::KernelVariant::kHelium), WeightLayout::kPlain,
+     "runtime: package target cortex-m55 needs Helium (MVE), which this CPU or build lacks"},
 };
 
 // The row of `target`; nullptr for a value outside the table.

@@ -154,8 +154,8 @@ int Run(int argc, char** argv) {
   app.add_option("--target", target,
                  "kernels the package is built for: portable (plain OHWI weights, every CPU), x86-avx512vnni "
                  "(int8-input conv/linear weights in the VNNI packed layout), x86-avx2, aarch64-dotprod (plain "
-                 "weights, the ISA required), cortex-m55 (plain weights, scalar kernels: no SIMD scratch in "
-                 "the arena); Runtime::Init refuses a CPU without the target's ISA")
+                 "weights, the ISA required), cortex-m55 (plain weights, Helium/MVE kernels: scratch for Helium "
+                 "and the scalar reference only); Runtime::Init refuses a CPU without the target's ISA")
       ->capture_default_str()
       ->check(CLI::IsMember(TargetNames()));
   app.add_option("--hand-model", hand_model, "hand_model.json")->capture_default_str();

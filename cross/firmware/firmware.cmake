@@ -40,12 +40,13 @@ if(NOT SQHOI_QEMU_SYSTEM_ARM)
   message(STATUS "qemu-system-arm not found: the firmware is linked and checked, not run")
 endif()
 
-# sqhoi_firmware_image(<name> WORKLOAD <source> [LIBS ..] [DEFINES ..] [regions]):
+# sqhoi_firmware_image(<name> WORKLOAD <source> [LIBS ..] [DEFINES ..] [regions] [NO_SIZE_REPORT]):
 # the firmware (main + workload) and its wrong-golden twin, with the ctests
-# <name>_links_without_allocator, <name>_size_report, <name>_runs_on_cortex_m55_qemu
-# and <name>_wrong_golden_fails_on_qemu.
+# <name>_links_without_allocator, <name>_size_report (unless NO_SIZE_REPORT: an
+# image without weights or arena), <name>_runs_on_cortex_m55_qemu and
+# <name>_wrong_golden_fails_on_qemu.
 function(sqhoi_firmware_image name)
-  cmake_parse_arguments(I "" "WORKLOAD;WEIGHTS_REGION;ARENA_REGION" "LIBS;DEFINES" ${ARGN})
+  cmake_parse_arguments(I "NO_SIZE_REPORT" "WORKLOAD;WEIGHTS_REGION;ARENA_REGION" "LIBS;DEFINES" ${ARGN})
   set(regions)
   if(I_WEIGHTS_REGION)
     list(APPEND regions WEIGHTS_REGION ${I_WEIGHTS_REGION})
@@ -62,10 +63,13 @@ function(sqhoi_firmware_image name)
 
   add_test(NAME ${name}_links_without_allocator
     COMMAND ${CMAKE_COMMAND} -DNM=${SQHOI_ARM_NM} -DELF=$<TARGET_FILE:${name}> -P ${check})
-  add_test(NAME ${name}_size_report
-    COMMAND ${CMAKE_COMMAND} -DSIZE=${SQHOI_ARM_SIZE} -DELF=$<TARGET_FILE:${name}>
-      -P ${board_dir}/size_report.cmake)
-  set_tests_properties(${name}_links_without_allocator ${name}_size_report PROPERTIES LABELS firmware)
+  set_tests_properties(${name}_links_without_allocator PROPERTIES LABELS firmware)
+  if(NOT I_NO_SIZE_REPORT)
+    add_test(NAME ${name}_size_report
+      COMMAND ${CMAKE_COMMAND} -DSIZE=${SQHOI_ARM_SIZE} -DELF=$<TARGET_FILE:${name}>
+        -P ${board_dir}/size_report.cmake)
+    set_tests_properties(${name}_size_report PROPERTIES LABELS firmware)
+  endif()
   if(SQHOI_QEMU_SYSTEM_ARM)
     set(run ${CMAKE_COMMAND} -DQEMU=${SQHOI_QEMU_SYSTEM_ARM})
     set(run_script -P ${board_dir}/run_on_qemu.cmake)
@@ -93,6 +97,12 @@ if(TARGET sqhoi_model_edge)
   set_target_properties(firmware_edge PROPERTIES OUTPUT_NAME sqhoi_firmware_edge)
   set_target_properties(firmware_edge_wrong_golden PROPERTIES OUTPUT_NAME sqhoi_firmware_edge_wrong_golden)
 endif()
+
+# Every SIMD kernel of the build (Helium) against the scalar reference on the
+# emulated M55: the variant tests of a build without GoogleTest. Its buffers
+# (~400 KiB) live in DTCM; no weights, no arena, so no size report.
+sqhoi_firmware_image(firmware_kernel_variants WORKLOAD workload_variants.cpp
+  LIBS sqhoi_firmware_pipeline sqhoi::kernels NO_SIZE_REPORT)
 
 # Deliberately allocating firmware: proves the no-allocator check can fail.
 sqhoi_firmware_executable(sqhoi_firmware_alloc_canary SOURCES alloc_canary.cpp)

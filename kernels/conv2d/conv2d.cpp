@@ -23,6 +23,9 @@ ConvFn ConvFor(KernelVariant v, ActivationType input) {
 #if defined(SQHOI_NEON_KERNELS)
     case KernelVariant::kNeonDot: return s16 ? simd::Conv2dS16Neon : simd::Conv2dS8NeonDot;
 #endif
+#if defined(SQHOI_HELIUM_KERNELS)
+    case KernelVariant::kHelium: return s16 ? simd::Conv2dS16Helium : simd::Conv2dS8Helium;
+#endif
     default: return nullptr;
   }
   (void)s16;
@@ -37,6 +40,7 @@ int64_t ConvTaskScratchBytes(KernelVariant v, ActivationType input, int64_t dept
     case KernelVariant::kAvx2: rows = simd::kAvx2Rows; break;
     case KernelVariant::kAvx512Vnni: rows = s16 ? simd::kAvx512VnniS16Rows : simd::kAvx512VnniS8Rows; break;
     case KernelVariant::kNeonDot: rows = s16 ? simd::kNeonS16Rows : simd::kNeonDotS8Rows; break;
+    case KernelVariant::kHelium: rows = s16 ? simd::kHeliumS16Rows : simd::kHeliumS8Rows; break;
     default: return 0;
   }
   return simd::ConvScratch(rows, static_cast<int32_t>(depth), in_c, out_c).bytes;

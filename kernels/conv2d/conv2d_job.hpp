@@ -27,6 +27,8 @@ inline constexpr ConvRowFormat kAvx512VnniS16Rows{2, 32};  // int16, vpdpwssd
 inline constexpr ConvRowFormat kAvx2Rows{2, 16};           // x - zp (int16), vpmaddwd
 inline constexpr ConvRowFormat kNeonDotS8Rows{1, 16};      // int8, sdot
 inline constexpr ConvRowFormat kNeonS16Rows{2, 8};         // int16, smlal
+inline constexpr ConvRowFormat kHeliumS8Rows{1, 16};       // int8, vmladava.s8
+inline constexpr ConvRowFormat kHeliumS16Rows{2, 8};       // int16, vmladava.s16
 
 namespace {
 
@@ -162,15 +164,18 @@ void Conv2dAvx512VnniPacked(const PackedConvJob& job, int64_t pixel_begin, int64
 // index over batch, row, column) [pixel_begin, pixel_end); disjoint ranges
 // may run on different threads, each with its own 64-byte aligned `scratch`
 // of ConvScratch(the variant's row format, K, C_in, C_out).bytes.
-// conv2d_s8_<isa>.cpp: int8 input. AVX-512 VNNI vpdpbusd, AVX2 vpmaddwd, NEON sdot.
+// conv2d_s8_<isa>.cpp: int8 input. AVX-512 VNNI vpdpbusd, AVX2 vpmaddwd, NEON sdot,
+// Helium vmladava.
 void Conv2dS8Avx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 void Conv2dS8Avx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 void Conv2dS8NeonDot(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
+void Conv2dS8Helium(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 
 // conv2d_s16_<isa>.cpp: the same contract for a job with an int16 input
-// (input16, 16x8): AVX-512 VNNI vpdpwssd, AVX2 vpmaddwd, NEON SMLAL.
+// (input16, 16x8): AVX-512 VNNI vpdpwssd, AVX2 vpmaddwd, NEON SMLAL, Helium vmladava.s16.
 void Conv2dS16Avx512Vnni(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 void Conv2dS16Avx2(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 void Conv2dS16Neon(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
+void Conv2dS16Helium(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 
 }  // namespace sqhoi::simd

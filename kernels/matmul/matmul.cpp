@@ -19,6 +19,21 @@ int64_t ScratchBytes(bool b_transposed, const MatMulShape& sh, KernelVariant var
 }
 
 template <typename TA, typename TC>
+simd::MatMulJob MakeJob(bool b_transposed, const MatMulShape& sh, const MatMulQuant& q,
+                        const MatrixSlices<const TA>& a, const MatrixSlices<const int8_t>& b,
+                        const MatrixSlices<TC>& c) {
+  simd::MatMulJob j;
+  j.b_transposed = b_transposed;
+  j.heads = sh.heads, j.m = sh.m, j.n = sh.n, j.k = sh.k;
+  j.a = a.data, j.a_type = simd::ElementTypeOf<TA>(), j.a_row = a.row_stride, j.a_head = a.head_stride, j.a_zero_point = a.zero_point;
+  j.b = b.data, j.b_row = b.row_stride, j.b_head = b.head_stride, j.b_zero_point = b.zero_point;
+  j.c = c.data, j.c_type = simd::ElementTypeOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
+  j.multiplier = q.output.multiplier, j.shift = q.output.shift;
+  j.min = q.activation.min, j.max = q.activation.max;
+  return j;
+}
+
+template <typename TA, typename TC>
 Status MatMulDispatch(const KernelContext& context, bool b_transposed, const MatMulShape& sh, const MatMulQuant& q,
                       const MatrixSlices<const TA>& a, const MatrixSlices<const int8_t>& b,
                       const MatrixSlices<TC>& c) {
@@ -29,17 +44,15 @@ Status MatMulDispatch(const KernelContext& context, bool b_transposed, const Mat
     SQHOI_RETURN_IF_ERROR(CheckScratch(context, ScratchBytes(b_transposed, sh, KernelVariant::kAvx512Vnni),
                                        b_transposed ? "matmul ABt: scratch smaller than MatMulABtScratchBytes"
                                                     : "matmul AB: scratch smaller than MatMulABScratchBytes"));
-    simd::MatMulJob j;
-    j.b_transposed = b_transposed;
-    j.heads = sh.heads, j.m = sh.m, j.n = sh.n, j.k = sh.k;
-    j.a = a.data, j.a_type = simd::ElementTypeOf<TA>(), j.a_row = a.row_stride, j.a_head = a.head_stride, j.a_zero_point = a.zero_point;
-    j.b = b.data, j.b_row = b.row_stride, j.b_head = b.head_stride, j.b_zero_point = b.zero_point;
-    j.c = c.data, j.c_type = simd::ElementTypeOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
-    j.multiplier = q.output.multiplier, j.shift = q.output.shift;
-    j.min = q.activation.min, j.max = q.activation.max;
-    simd::MatMulAvx512(j, static_cast<uint8_t*>(context.scratch));
+    simd::MatMulAvx512(MakeJob(b_transposed, sh, q, a, b, c), static_cast<uint8_t*>(context.scratch));
     return Status::Ok();
   }
+#elif defined(SQHOI_HELIUM_KERNELS)
+  if (fits && ActiveKernelVariant() == KernelVariant::kHelium) {
+    simd::MatMulHelium(MakeJob(b_transposed, sh, q, a, b, c));
+    return Status::Ok();
+  }
+  (void)context;
 #else
   (void)fits, (void)context;
 #endif

@@ -61,4 +61,8 @@ struct MatMulJob {
 // MatMulScratch(job.b_transposed, job.n, job.k).bytes of 64-byte aligned scratch.
 void MatMulAvx512(const MatMulJob& job, uint8_t* scratch);
 
+// The same contract on Helium (MVE) without scratch, for K <= kMatMulMaxDepth
+// (matmul_helium.cpp).
+void MatMulHelium(const MatMulJob& job);
+
 }  // namespace sqhoi::simd

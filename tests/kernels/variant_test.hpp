@@ -30,7 +30,7 @@ class KernelVariantTest : public ::testing::TestWithParam<sqhoi::kernels::Kernel
 inline auto AllKernelVariants() {
   using sqhoi::kernels::KernelVariant;
   return ::testing::Values(KernelVariant::kScalar, KernelVariant::kAvx2, KernelVariant::kAvx512Vnni,
-                           KernelVariant::kNeonDot);
+                           KernelVariant::kNeonDot, KernelVariant::kHelium);
 }
 
 // Declares `fixture`, a KernelVariantTest whose TEST_Ps each run once per

@@ -6,6 +6,7 @@
 
 #include "kernels/variant.hpp"
 #include "runtime/runtime.hpp"
+#include "runtime/target.hpp"
 #include "tests/runtime/tiny_plan.hpp"
 
 namespace sqhoi {
@@ -69,13 +70,21 @@ TEST(Runtime, InitRefusesACpuWithoutThePackageTargetsIsa) {
 }
 
 // A package's kernel scratch is planned for its target's variants only
-// (TargetInfo::runs): a cortex-m55 package (scalar reference) refuses to run
-// while a SIMD variant is active, naming why, and runs once scalar is.
+// (TargetInfo::runs): a package refuses to run while a variant its target
+// plans no scratch for is active (an x86-avx2 package on an AVX-512 CPU),
+// naming why, and runs once scalar is.
 TEST(Runtime, RefusesAnActiveVariantThePackageTargetPlansNoScratchFor) {
   Fixture f;
+#if defined(__aarch64__)
+  f.tiny.plan.target = Target::kAarch64DotProd;
+#elif defined(__ARM_FEATURE_MVE)
   f.tiny.plan.target = Target::kCortexM55;
-  ASSERT_TRUE(f.Init().ok());  // its ISA is the scalar reference: every CPU has it
-  if (kernels::BestKernelVariant() != kernels::KernelVariant::kScalar) {
+#else
+  f.tiny.plan.target = Target::kX86Avx2;
+#endif
+  const Status init = f.Init();
+  if (!init.ok()) GTEST_SKIP() << init.message;  // a CPU without the target's ISA: the test above
+  if ((FindTarget(f.tiny.plan.target)->runs & VariantBit(kernels::BestKernelVariant())) == 0) {
     const Status s = f.Push(0);
     EXPECT_EQ(s.code, StatusCode::kFailedPrecondition);
     EXPECT_STREQ(s.message, "runtime: the active kernel variant is not one the package's target plans scratch for");
@@ -85,6 +94,16 @@ TEST(Runtime, RefusesAnActiveVariantThePackageTargetPlansNoScratchFor) {
   EXPECT_TRUE(f.Push(0).ok());
   EXPECT_TRUE(f.rt.infer(&f.result).ok());
   kernels::ResetKernelVariant();
+}
+
+// A cortex-m55 package needs Helium: a host CPU is refused at Init.
+TEST(Runtime, InitRefusesACortexM55PackageWithoutHelium) {
+  if (kernels::KernelVariantSupported(kernels::KernelVariant::kHelium)) GTEST_SKIP() << "this build runs Helium";
+  Fixture f;
+  f.tiny.plan.target = Target::kCortexM55;
+  const Status s = f.Init();
+  EXPECT_EQ(s.code, StatusCode::kUnsupported);
+  EXPECT_STREQ(s.message, "runtime: package target cortex-m55 needs Helium (MVE), which this CPU or build lacks");
 }
 
 TEST(Runtime, InferReadsTheLastTFramesOldestFirstAfterTheRingWraps) {
