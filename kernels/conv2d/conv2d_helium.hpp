@@ -14,12 +14,24 @@
 namespace sqhoi::simd {
 namespace {
 
+// TFLite ADD of 4 lanes: a is input1 (the conv result), b input2, both raw
+// values; clamped to ra's activation range. Also the Helium Add
+// (elementwise/add_s8_helium.cpp).
+inline int32x4_t ResidualAddLanes(const ResidualAdd& ra, int32x4_t a, int32x4_t b) {
+  const int32x4_t ls = vdupq_n_s32(ra.left_shift);
+  a = vshlq_s32(vsubq_s32(a, vdupq_n_s32(ra.input1_zero_point)), ls);
+  b = vshlq_s32(vsubq_s32(b, vdupq_n_s32(ra.input2_zero_point)), ls);
+  const int32x4_t sum = vaddq_s32(MultiplyByQuantizedMultiplier(a, ra.input1_multiplier, ra.input1_shift),
+                                  MultiplyByQuantizedMultiplier(b, ra.input2_multiplier, ra.input2_shift));
+  return ClampAddZeroPoint(MultiplyByQuantizedMultiplier(sum, ra.output_multiplier, ra.output_shift),
+                           ra.output_zero_point, ra.min, ra.max);
+}
+
 // Requantize, clamp, add the residual (int8 or int16), store int8 or int16.
 struct HeliumEpilogue {
   template <class Block>
   static void Epilogue(const ConvJob& j, const Block& blk, const int32_t* acc, int32_t cb,
                        const int8_t* residual, const int16_t* residual16, int8_t* out, int16_t* out16) {
-    const ResidualAdd& ra = j.residual;
     for (int32_t c = 0; c < cb; c += 4) {
       const int32_t n = cb - c < 4 ? cb - c : 4;
       int32x4_t x = vaddq_s32(vld1q_s32(acc + c), vld1q_s32(blk.bias_corr + c));
@@ -30,13 +42,7 @@ struct HeliumEpilogue {
       if (residual != nullptr || residual16 != nullptr) {
         const int32x4_t res =
             residual != nullptr ? vldrbq_z_s32(residual + c, lanes_n) : vldrhq_z_s32(residual16 + c, lanes_n);
-        const int32x4_t ls = vdupq_n_s32(ra.left_shift);
-        const int32x4_t a = vshlq_s32(vsubq_s32(x, vdupq_n_s32(ra.input1_zero_point)), ls);
-        const int32x4_t b = vshlq_s32(vsubq_s32(res, vdupq_n_s32(ra.input2_zero_point)), ls);
-        const int32x4_t sum = vaddq_s32(MultiplyByQuantizedMultiplier(a, ra.input1_multiplier, ra.input1_shift),
-                                        MultiplyByQuantizedMultiplier(b, ra.input2_multiplier, ra.input2_shift));
-        x = ClampAddZeroPoint(MultiplyByQuantizedMultiplier(sum, ra.output_multiplier, ra.output_shift),
-                              ra.output_zero_point, ra.min, ra.max);
+        x = ResidualAddLanes(j.residual, x, res);
       }
       // Narrowing stores of the n lanes left (values already in the output type's range).
       if (out16 != nullptr)

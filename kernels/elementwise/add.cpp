@@ -6,7 +6,24 @@
 
 namespace sqhoi::kernels {
 
+// The one SIMD ADD of this build: AVX-512 on x86-64, Helium on the Cortex-M55.
 #if defined(SQHOI_X86_KERNELS)
+#define SQHOI_SIMD_ADD 1
+namespace {
+constexpr KernelVariant kSimdAddVariant = KernelVariant::kAvx512Vnni;
+constexpr auto* kSimdAdd = simd::AddAvx512;
+constexpr auto* kSimdAddMixed = simd::AddMixedAvx512;
+}  // namespace
+#elif defined(SQHOI_HELIUM_KERNELS)
+#define SQHOI_SIMD_ADD 1
+namespace {
+constexpr KernelVariant kSimdAddVariant = KernelVariant::kHelium;
+constexpr auto* kSimdAdd = simd::AddHelium;
+constexpr auto* kSimdAddMixed = simd::AddMixedHelium;
+}  // namespace
+#endif
+
+#if defined(SQHOI_SIMD_ADD)
 namespace {
 
 // A validated ADD as the SIMD job's plain data (input2 is the job's `input`).
@@ -21,15 +38,15 @@ simd::ResidualAdd SimdAdd(const ref::AddQuant& quant, ref::ActivationRange activ
 
 Status Add(const KernelContext& /*context*/, const ref::AddQuant& quant, ref::ActivationRange activation,
            TensorView<const int8_t> input1, TensorView<const int8_t> input2, TensorView<int8_t> output) {
-#if defined(SQHOI_X86_KERNELS)
-  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+#if defined(SQHOI_SIMD_ADD)
+  if (ActiveKernelVariant() == kSimdAddVariant) {
     SQHOI_RETURN_IF_ERROR(ref::ValidateAdd<int8_t>(quant, activation, input1, input2, output));
     simd::AddJob j;
     j.input1 = input1.data;
     j.add = SimdAdd(quant, activation, input2.data);
     j.output = output.data;
     j.count = output.size();
-    simd::AddAvx512(j);
+    kSimdAdd(j);
     return Status::Ok();
   }
 #endif
@@ -41,8 +58,8 @@ namespace {
 template <typename T1>
 Status AddMixedDispatch(const ref::AddQuant& quant, ref::ActivationRange activation, TensorView<const T1> input1,
                         TensorView<const int8_t> input2, TensorView<int16_t> output) {
-#if defined(SQHOI_X86_KERNELS)
-  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+#if defined(SQHOI_SIMD_ADD)
+  if (ActiveKernelVariant() == kSimdAddVariant) {
     SQHOI_RETURN_IF_ERROR((ref::ValidateAddMixed<T1, int8_t, int16_t>(quant, activation, input1, input2, output)));
     simd::AddMixedJob j;
     if constexpr (sizeof(T1) == 2)
@@ -52,7 +69,7 @@ Status AddMixedDispatch(const ref::AddQuant& quant, ref::ActivationRange activat
     j.add = SimdAdd(quant, activation, input2.data);
     j.output = output.data;
     j.count = output.size();
-    simd::AddMixedAvx512(j);
+    kSimdAddMixed(j);
     return Status::Ok();
   }
 #endif

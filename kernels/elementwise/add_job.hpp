@@ -16,8 +16,9 @@ struct AddJob {
   int64_t count = 0;
 };
 
-// add_s8_avx512.cpp (-mavx512f/bw/vl/dq): bit-exact with ref::Add<int8_t>.
+// add_s8_avx512.cpp (-mavx512f/bw/vl/dq), add_s8_helium.cpp (MVE): bit-exact with ref::Add<int8_t>.
 void AddAvx512(const AddJob& job);
+void AddHelium(const AddJob& job);
 
 // An int16 residual stream's ADD: input1 int16 (or int8), input2 int8, int16 output.
 struct AddMixedJob {
@@ -30,5 +31,6 @@ struct AddMixedJob {
 
 // Bit-exact with ref::AddMixed<int16_t or int8_t, int8_t, int16_t>.
 void AddMixedAvx512(const AddMixedJob& job);
+void AddMixedHelium(const AddMixedJob& job);
 
 }  // namespace sqhoi::simd

@@ -90,7 +90,9 @@ void AB(const MatMulJob& j) {
       const int32x4_t correction = vdupq_n_s32(j.b_zero_point * sum_a);
       for (int32_t c0 = 0; c0 < j.n; c0 += 16) {
         const int32_t left = j.n - c0;
-        const auto lanes = [left](int32_t from) { return vctp32q(static_cast<uint32_t>(left > from ? left - from : 0)); };
+        const auto lanes = [left](int32_t from) {
+          return vctp32q(static_cast<uint32_t>(left > from ? left - from : 0));
+        };
         const mve_pred16_t p0 = lanes(0), p1 = lanes(4), p2 = lanes(8), p3 = lanes(12);
         int32x4_t acc0 = vdupq_n_s32(0), acc1 = acc0, acc2 = acc0, acc3 = acc0;
         const int8_t* b = bh + c0;

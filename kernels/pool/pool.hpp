@@ -1,5 +1,6 @@
-// Pooling entry points after a KernelContext: the scalar reference
-// (pool_ref.hpp) on every variant for now, so no scratch.
+// Pooling entry points after a KernelContext: max pool has a Helium variant
+// (pool_helium.cpp), global average pool runs the scalar reference
+// (pool_ref.hpp) on every variant; neither needs scratch.
 #pragma once
 
 #include <cstdint>
@@ -15,13 +16,12 @@ namespace sqhoi::kernels {
 // Scratch bytes MaxPool2d / GlobalAveragePool need on `variant`: none.
 constexpr int64_t PoolScratchBytes(KernelVariant /*variant*/) { return 0; }
 
-#define SQHOI_MAX_POOL_FORWARD(T)                                                                          \
-  inline Status MaxPool2d(const KernelContext& /*context*/, const ref::MaxPool2dParams& params,            \
-                          TensorView<const T> input, TensorView<T> output) {                               \
-    return ref::MaxPool2d(params, input, output);                                                          \
-  }
-SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_FORWARD)
-#undef SQHOI_MAX_POOL_FORWARD
+// MaxPool2d: Helium on the Cortex-M55 (pool_helium.cpp), else the reference.
+#define SQHOI_MAX_POOL_DECLARE(T)                                                                   \
+  Status MaxPool2d(const KernelContext& context, const ref::MaxPool2dParams& params, TensorView<const T> input, \
+                   TensorView<T> output);
+SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_DECLARE)
+#undef SQHOI_MAX_POOL_DECLARE
 
 #define SQHOI_GLOBAL_AVERAGE_POOL_FORWARD(TIn, TOut)                                                       \
   inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,           \

@@ -6,7 +6,7 @@ namespace sqhoi::ref {
 namespace {
 
 template <typename T>
-Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
+Status ValidateMaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
   if (input.shape.rank != 4 || output.shape.rank != 4)
     return Status::Error(StatusCode::kInvalidArgument, "max pool: input and output must be rank 4 (NHWC)", 4,
                          input.shape.rank != 4 ? input.shape.rank : output.shape.rank);
@@ -30,6 +30,15 @@ Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorVie
   const int64_t out_h = (padded_h - p.filter_h) / p.stride_h + 1, out_w = (padded_w - p.filter_w) / p.stride_w + 1;
   if (output.shape[1] != out_h) return Status::Error(StatusCode::kInvalidArgument, "max pool: output height", out_h, output.shape[1]);
   if (output.shape[2] != out_w) return Status::Error(StatusCode::kInvalidArgument, "max pool: output width", out_w, output.shape[2]);
+  return Status::Ok();
+}
+
+template <typename T>
+Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
+  SQHOI_RETURN_IF_ERROR(ValidateMaxPool2dT(p, input, output));
+  const Padding& pad = p.padding;
+  const int32_t batches = input.shape[0], in_h = input.shape[1], in_w = input.shape[2], ch = input.shape[3];
+  const int32_t out_h = output.shape[1], out_w = output.shape[2];
 
   for (int32_t b = 0; b < batches; ++b) {
     for (int32_t oy = 0; oy < out_h; ++oy) {
@@ -94,9 +103,12 @@ Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, Tenso
 
 }  // namespace
 
-#define SQHOI_MAX_POOL_REF_DEFINE(T)                                                                 \
-  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) { \
-    return MaxPool2dT(params, input, output);                                                        \
+#define SQHOI_MAX_POOL_REF_DEFINE(T)                                                                         \
+  Status ValidateMaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) { \
+    return ValidateMaxPool2dT(params, input, output);                                                        \
+  }                                                                                                          \
+  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) {         \
+    return MaxPool2dT(params, input, output);                                                                \
   }
 SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DEFINE)
 #undef SQHOI_MAX_POOL_REF_DEFINE

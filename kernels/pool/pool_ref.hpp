@@ -40,7 +40,9 @@ struct MaxPool2dParams {
 #define SQHOI_MAX_POOL_TYPES(X) X(int8_t) X(int16_t)
 #define SQHOI_GLOBAL_AVERAGE_POOL_TYPES(X) X(int8_t, int8_t) X(int16_t, int16_t) X(int16_t, int8_t)
 
-#define SQHOI_MAX_POOL_REF_DECLARE(T) \
+// ValidateMaxPool2d: every check of MaxPool2d without computing (shared with the SIMD variants).
+#define SQHOI_MAX_POOL_REF_DECLARE(T)                                                                      \
+  Status ValidateMaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output); \
   Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output);
 SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DECLARE)
 #undef SQHOI_MAX_POOL_REF_DECLARE
