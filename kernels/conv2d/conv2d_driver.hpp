@@ -48,7 +48,10 @@ void PrepareBlock(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, int32
     int64_t sum_w = 0;
     if (factor != 0) {  // ISAs that store x - zp (AVX2, int16 inputs) need no correction
       const int8_t* w = j.filter + int64_t{c0 + i} * depth;
-      for (int32_t t = 0; t < depth; ++t) sum_w += w[t];
+      if constexpr (requires { Isa::SumWeights(w, depth); })
+        sum_w = Isa::SumWeights(w, depth);  // the ISA's vector sum (|sum| <= 128 * kMaxDepth)
+      else
+        for (int32_t t = 0; t < depth; ++t) sum_w += w[t];
     }
     const int64_t bias = j.bias != nullptr ? j.bias[c0 + i] : 0;
     // |bias| + |factor * sum_w| <= the validated accumulator bound < 2^31.

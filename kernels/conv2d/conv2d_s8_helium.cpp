@@ -18,6 +18,16 @@ struct HeliumS8 : HeliumEpilogue {
   static int8_t Encode(int8_t x, int32_t /*zp*/) { return x; }
   static int32_t CorrectionFactor(int32_t zp) { return zp; }
 
+  // The per-channel sum of weights of the zp correction, 16 at a time
+  // (VADDVA.S8; the tail predicated): scalar, it cost as much as a small
+  // layer's dot products.
+  static int32_t SumWeights(const int8_t* w, int32_t depth) {
+    int32_t sum = 0;
+    for (int32_t k = 0; k < depth; k += 16)
+      sum = vaddvaq_s8(sum, vldrbq_z_s8(w + k, vctp8q(static_cast<uint32_t>(depth - k))));
+    return sum;
+  }
+
   // Out of line: its own registers (4 sums, 4 pointers, no spills). Whole
   // vectors first, then one predicated tail (weights past the depth read as
   // zero; the rows are zero-padded to the vector by the driver).
