@@ -251,7 +251,8 @@ void MatMulCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, 
     ref::MatMulShape sh{rng.Uniform(1, 3), rng.Uniform(1, 9), rng.Uniform(1, 40), rng.Uniform(1, kA16 ? 200 : 90)};
     if (rng.Uniform(0, 3) == 0) sh.k = rng.Uniform(1, 9);
     const int32_t a_cols = sh.k, b_rows = transposed ? sh.n : sh.k, b_cols = transposed ? sh.k : sh.n;
-    const int32_t a_row = a_cols + rng.Uniform(0, 3), b_row = b_cols + rng.Uniform(0, 3), c_row = sh.n + rng.Uniform(0, 3);
+    const int32_t a_row = a_cols + rng.Uniform(0, 3), b_row = b_cols + rng.Uniform(0, 3);
+    const int32_t c_row = sh.n + rng.Uniform(0, 3);
     const int32_t a_head = sh.m * a_row + rng.Uniform(0, 5), b_head = b_rows * b_row + rng.Uniform(0, 5);
     const int32_t c_head = sh.m * c_row + rng.Uniform(0, 5);
     const int64_t a_size = int64_t{sh.heads} * a_head, b_size = int64_t{sh.heads} * b_head;
@@ -278,7 +279,73 @@ void MatMulCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, 
     const ref::MatrixSlices<const int8_t> bs{g_weights, b_size, b_row, b_head, zp_b};
     Compare<TC>(t, totals, simd, c_size, [&](const kernels::KernelContext& ctx, TC* out) {
       const ref::MatrixSlices<TC> cs{out, c_size, c_row, c_head, zp_c};
-      return transposed ? kernels::MatMulABt<TA, TC>(ctx, sh, q, as, bs, cs) : kernels::MatMulAB<TA, TC>(ctx, sh, q, as, bs, cs);
+      return transposed ? kernels::MatMulABt<TA, TC>(ctx, sh, q, as, bs, cs)
+                        : kernels::MatMulAB<TA, TC>(ctx, sh, q, as, bs, cs);
+    });
+  }
+  Report(t);
+}
+
+// ---- ADD (int8, and the int16 streams' mixed forms) -------------------------
+
+// T1 x int8 -> TOut: int8 x int8 -> int8 (Add) or T1 x int8 -> int16 (AddMixed).
+template <typename T1, typename TOut>
+void AddCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr bool kOut16 = sizeof(TOut) == 2;
+  for (int32_t i = 0; i < count; ++i) {
+    const int32_t n = rng.Uniform(0, 2) == 0 ? rng.Uniform(1, 9) : rng.Uniform(1, 3000);
+    T1* a = reinterpret_cast<T1*>(g_input);
+    int8_t* b = g_weights;
+    Fill(rng, a, n);
+    Fill(rng, b, n);
+    ref::AddQuant q = RandomAddQuant(rng, sizeof(T1) == 2 ? 0 : rng.ZeroPoint(), kOut16);
+    if (kOut16) q.input2_zero_point = rng.ZeroPoint();  // int8 input2 of a mixed add keeps its zero point
+    const ref::ActivationRange act = RandomActivation<TOut>(rng, q.output_zero_point);
+    const Shape shape = MakeShape(n);
+    const bool in_place = kOut16 == (sizeof(T1) == 2) && rng.Uniform(0, 3) == 0;  // output = input1
+    Compare<TOut>(t, totals, simd, n, [&](const kernels::KernelContext& ctx, TOut* out) {
+      const T1* in1 = a;
+      if (in_place) {  // a fresh copy of input1 in the output buffer each run
+        std::memcpy(out, a, sizeof(T1) * static_cast<size_t>(n));
+        in1 = reinterpret_cast<const T1*>(out);
+      }
+      if constexpr (kOut16)
+        return kernels::AddMixed(ctx, q, act, TensorView<const T1>{in1, shape}, TensorView<const int8_t>{b, shape},
+                                 TensorView<int16_t>{out, shape});
+      else
+        return kernels::Add(ctx, q, act, TensorView<const int8_t>{in1, shape}, TensorView<const int8_t>{b, shape},
+                            TensorView<int8_t>{out, shape});
+    });
+  }
+  Report(t);
+}
+
+// ---- max pool --------------------------------------------------------------
+
+template <typename T>
+void MaxPoolCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  for (int32_t i = 0; i < count; ++i) {
+    ref::MaxPool2dParams p;
+    p.filter_h = rng.Uniform(1, 3), p.filter_w = rng.Uniform(1, 3);
+    p.stride_h = rng.Uniform(1, 2), p.stride_w = rng.Uniform(1, 2);
+    if (rng.Uniform(0, 1)) p.padding = {rng.Uniform(0, p.filter_h - 1), rng.Uniform(0, p.filter_w - 1),
+                                        rng.Uniform(0, p.filter_h - 1), rng.Uniform(0, p.filter_w - 1)};
+    const int32_t n = rng.Uniform(1, 2), h = rng.Uniform(1, 9), w = rng.Uniform(1, 9);
+    const int32_t c = rng.Uniform(0, 2) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 70);
+    const int32_t ph = h + p.padding.top + p.padding.bottom, pw = w + p.padding.left + p.padding.right;
+    if (ph < p.filter_h || pw < p.filter_w || int64_t{n} * h * w * c > kMaxElems) {
+      --i;
+      continue;
+    }
+    const int32_t oh = (ph - p.filter_h) / p.stride_h + 1, ow = (pw - p.filter_w) / p.stride_w + 1;
+    T* in = reinterpret_cast<T*>(g_input);
+    Fill(rng, in, int64_t{n} * h * w * c);
+    p.activation = RandomActivation<T>(rng, rng.Edgy(sizeof(T) == 1 ? -128 : -32768, sizeof(T) == 1 ? 127 : 32767));
+    const Shape out_shape = MakeShape(n, oh, ow, c);
+    Compare<T>(t, totals, simd, out_shape.elements(), [&](const kernels::KernelContext& ctx, T* out) {
+      return kernels::MaxPool2d(ctx, p, TensorView<const T>{in, MakeShape(n, h, w, c)}, TensorView<T>{out, out_shape});
     });
   }
   Report(t);
@@ -298,9 +365,10 @@ void FixedPointCases(Rng& rng, Totals& totals) {
       int32_t x[4], m[4];
       for (int32_t l = 0; l < 4; ++l) {
         const int32_t r = rng.Uniform(0, 3);
-        const int32_t s = shift < 0 ? -shift : 1;  // a tie of the final rounding
-        x[l] = r == 0 ? kEdges[rng.Uniform(0, 7)]
-               : r == 1 ? static_cast<int32_t>((2 * int64_t{rng.Uniform(-30000, 30000)} + 1) << (s - 1 < 16 ? s - 1 : 15))
+        const int32_t s = shift < 0 ? (-shift < 16 ? -shift : 16) : 1;  // odd << (s - 1): a rounding tie
+        const int64_t tie = (2 * int64_t{rng.Uniform(-30000, 30000)} + 1) << (s - 1);
+        x[l] = r == 0   ? kEdges[rng.Uniform(0, 7)]
+               : r == 1 ? static_cast<int32_t>(tie)
                         : static_cast<int32_t>(rng.Next());
         m[l] = rng.Uniform(0, 3) == 0 ? kEdges[rng.Uniform(0, 7)] : static_cast<int32_t>(rng.Next() | 0x40000000u);
         if (m[l] < 0 && rng.Uniform(0, 1)) m[l] = INT32_MIN;  // the one saturating high multiply
@@ -312,9 +380,8 @@ void FixedPointCases(Rng& rng, Totals& totals) {
                                                           vdupq_n_s32(shift > 0 ? 0 : shift)));
       vst1q_s32(got + 4, simd::RoundingDivideByPOT(xv, vdupq_n_s32(shift < 0 ? shift : 0)));
       for (int32_t l = 0; l < 4; ++l) {
-        want[l] = RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(SaturatingLeftShift(x[l], shift > 0 ? shift : 0),
-                                                                        m[l]),
-                                      shift > 0 ? 0 : -shift);
+        const int32_t high = SaturatingRoundingDoublingHighMul(SaturatingLeftShift(x[l], shift > 0 ? shift : 0), m[l]);
+        want[l] = RoundingDivideByPOT(high, shift > 0 ? 0 : -shift);
         want[4 + l] = RoundingDivideByPOT(x[l], shift < 0 ? -shift : 0);
       }
       totals.hash_scalar = Fnv1a(reinterpret_cast<const int8_t*>(want), sizeof want, totals.hash_scalar);
@@ -322,8 +389,8 @@ void FixedPointCases(Rng& rng, Totals& totals) {
       if (std::memcmp(want, got, sizeof want) != 0) {
         ++t.differ;
         if (totals.status.ok())
-          totals.status = Status::Error(StatusCode::kFailedPrecondition, "a fixed-point primitive differs from quant.hpp",
-                                        t.cases, shift);
+          totals.status = Status::Error(StatusCode::kFailedPrecondition,
+                                        "a fixed-point primitive differs from quant.hpp", t.cases, shift);
       }
     }
   Report(t);
@@ -362,6 +429,11 @@ WorkloadResult RunWorkload() {
   MatMulCases<uint8_t, int16_t>("matmul ABt / AB u8 x s8 -> s16", 40, rng, simd, totals);
   MatMulCases<int16_t, int8_t>("matmul ABt / AB s16 x s8 -> s8", 40, rng, simd, totals);
   MatMulCases<int16_t, int16_t>("matmul ABt / AB s16 x s8 -> s16", 60, rng, simd, totals);
+  AddCases<int8_t, int8_t>("add s8 + s8 -> s8", 80, rng, simd, totals);
+  AddCases<int16_t, int16_t>("add mixed s16 + s8 -> s16", 60, rng, simd, totals);
+  AddCases<int8_t, int16_t>("add mixed s8 + s8 -> s16", 40, rng, simd, totals);
+  MaxPoolCases<int8_t>("max pool s8", 80, rng, simd, totals);
+  MaxPoolCases<int16_t>("max pool s16", 60, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif
