@@ -96,6 +96,14 @@ if(TARGET sqhoi_model_edge)
     WEIGHTS_REGION DDR)
   set_target_properties(firmware_edge PROPERTIES OUTPUT_NAME sqhoi_firmware_edge)
   set_target_properties(firmware_edge_wrong_golden PROPERTIES OUTPUT_NAME sqhoi_firmware_edge_wrong_golden)
+  # One steady-state edge frame on the scalar reference, then on Helium: the
+  # two checksums must match (the whole package, bit for bit), and under the
+  # armcount plugin its marks give exact instruction counts per op for both
+  # (tools/bench/armcount/m55_count.py).
+  sqhoi_firmware_image(firmware_edge_count WORKLOAD workload_count.cpp
+    LIBS sqhoi_firmware_model_workload sqhoi_model_edge
+    DEFINES SQHOI_FIRMWARE_MODEL_HEADER="edge_model.hpp" SQHOI_FIRMWARE_MODEL_NS=sqhoi_models::edge
+    WEIGHTS_REGION DDR)
 endif()
 
 # Every SIMD kernel of the build (Helium) against the scalar reference on the
