@@ -30,8 +30,14 @@ endif()
 # build time (the same package as sqhoi's own edge_trained_16x8). The budget
 # this firmware plans for (128 KiB of its 512 KiB DTCM for the arena, 3 MiB of
 # flash for weights and plan) fails the build, with the numbers, if exceeded.
+# On the Cortex-M55 the package is a cortex-m55 one: Helium kernels, and arena
+# scratch for Helium and the reference only (a portable package plans every ISA's).
+set(model_target)
+if(CMAKE_SYSTEM_PROCESSOR STREQUAL "cortex-m55")
+  set(model_target CODEGEN_TARGET cortex-m55)
+endif()
 sqhoi_add_trained_model(TARGET edge_model NAME edge_trained_16x8 CHECKPOINT_DIR ${SQHOI_TRAINED_EDGE_DIR}
-  INT16_BACKBONE MAX_ARENA_BYTES 131072 MAX_FLASH_BYTES 3145728)
+  INT16_BACKBONE ${model_target} MAX_ARENA_BYTES 131072 MAX_FLASH_BYTES 3145728)
 
 # The committed golden: the checksum of this program's outputs, equal on every target.
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/golden.txt golden REGEX "^0x[0-9a-f]+$")
