@@ -83,6 +83,10 @@ endif()
 if((TARGET sqhoi_model_edge OR TARGET sqhoi_model_paper) AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
   add_subdirectory(tools/bench/sqhoi_bench)
 endif()
+# armcount (tools/bench/armcount): exact instruction counts under qemu-aarch64, for aarch64 Linux builds.
+if(TARGET sqhoi_bench_core AND CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+  add_subdirectory(tools/bench/armcount)
+endif()
 
 # The firmware pipeline is portable code: its host test (checksum golden) is
 # part of the host and aarch64 suites; the ELF itself only for arm-none-eabi.

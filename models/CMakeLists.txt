@@ -112,6 +112,16 @@ if(SQHOI_DESKTOP)
   endforeach()
 endif()
 
+# Hosted cross builds (aarch64): the shipped trained 16x8 package as well, its
+# calibration clips rendered by the host sqhoi-synth as in a firmware project
+# (cross/consumer), so sqhoi-bench and armcount (tools/bench/armcount) count the
+# package users ship, and its consumer checksum runs on the target.
+if(NOT SQHOI_DESKTOP AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" AND SQHOI_SYNTH_EXECUTABLE
+   AND EXISTS "${SQHOI_SYNTH_EXECUTABLE}")
+  sqhoi_add_trained_model(TARGET sqhoi_model_edge_trained_16x8 NAME edge_trained_16x8
+    CHECKPOINT_DIR ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
+endif()
+
 # Off by default in Debug (ASan, -O0): the paper calibration would take far too long there.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set(paper_default OFF)
