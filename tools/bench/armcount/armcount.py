@@ -60,7 +60,7 @@ def read_labels(path):
                 continue
             if parts[1] == "op":
                 labels.append({"what": "op", "frame": int(parts[2]), "plan": parts[3], "index": int(parts[4]),
-                               "name": parts[5], "kind": parts[6], "macs": int(parts[7]), "input": parts[8]})
+                               "name": parts[5], "kind": parts[6], "macs": int(parts[7]), "input": parts[8], "conv": parts[9]})
             else:
                 labels.append({"what": parts[1], "frame": int(parts[2])})
     return meta, labels
@@ -115,6 +115,9 @@ def run_package(args, model, work):
             if key not in layers:
                 layers[key] = {"plan": lab["plan"], "index": lab["index"], "name": lab["name"], "kind": lab["kind"],
                                "input": lab["input"], "macs": 0, **zero()}
+                if lab["conv"] != "-":  # in_h, in_w, cin, cout, kh, kw, stride_h, stride_w, pad_top, pad_left
+                    layers[key]["conv"] = dict(zip(["in_h", "in_w", "cin", "cout", "kh", "kw", "stride_h", "stride_w",
+                                            "pad_top", "pad_left"], map(int, lab["conv"].split(","))))
                 order.append(key)
             row = layers[key]
             row["macs"] += lab["macs"]

@@ -91,6 +91,19 @@ const char* InputType(const sqhoi::Plan& plan, const sqhoi::Op& op) {
   });
 }
 
+// A conv's geometry "in_h,in_w,cin,cout,kh,kw,stride_h,stride_w,pad_top,pad_left" (tools/bench/arm_peers.sh
+// runs the same convs through XNNPACK); "-" for other kinds.
+std::string ConvGeometry(const sqhoi::Plan& plan, const sqhoi::Op& op) {
+  if (op.kind != sqhoi::OpKind::kConv) return "-";
+  const sqhoi::ConvOp& c = plan.convs[op.index];
+  const sqhoi::Shape& in = plan.tensors[c.input].shape;
+  const sqhoi::Shape& w = plan.tensors[c.weights].shape;
+  char text[160];
+  std::snprintf(text, sizeof text, "%d,%d,%d,%d,%d,%d,%d,%d,%d,%d", in[0], in[1], in[2], w[0], w[1], w[2], c.stride_h,
+                c.stride_w, c.pad_top, c.pad_left);
+  return text;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -176,9 +189,9 @@ int main(int argc, char** argv) {
       continue;
     }
     const sqhoi::Table<sqhoi::Op>& ops = l.clip_plan ? plan.clip_ops : plan.frame_ops;
-    std::fprintf(f, "mark\top\t%d\t%s\t%d\t%s\t%s\t%lld\t%s\n", l.frame, l.clip_plan ? "clip" : "frame",
+    std::fprintf(f, "mark\top\t%d\t%s\t%d\t%s\t%s\t%lld\t%s\t%s\n", l.frame, l.clip_plan ? "clip" : "frame",
                  static_cast<int>(l.op - &ops[0]), sqhoi::PlanName(plan, l.op->name), sqhoi::OpKindName(l.op->kind),
-                 static_cast<long long>(l.macs), InputType(plan, *l.op));
+                 static_cast<long long>(l.macs), InputType(plan, *l.op), ConvGeometry(plan, *l.op).c_str());
   }
   const bool ok = std::fclose(f) == 0;
   if (!ok) Fail("cannot write " + labels_path);
