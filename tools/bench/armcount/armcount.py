@@ -135,6 +135,14 @@ def run_package(args, model, work):
         row["dot_per_ideal"] = dots / row["ideal"] if row["ideal"] else None
         row["insns_per_ideal"] = row["insns"] / row["ideal"] if row["ideal"] else None
         row["dot_share"] = dots / row["insns"] if row["insns"] else 0.0
+    kinds = {}  # (plan, kind, input type) -> sums
+    for r in rows:
+        k = kinds.setdefault((r["plan"], r["kind"], r["input"]), {"plan": r["plan"], "kind": r["kind"], "input": r["input"],
+                                                                  "ops": 0, "macs": 0, **zero()})
+        k["ops"] += 1
+        k["macs"] += r["macs"]
+        for c in CLASSES:
+            k[c] += r[c]
     frames = int(meta["frames"])
     total = add(phases["push_frame"], phases["infer"])
     result = {
@@ -144,7 +152,7 @@ def run_package(args, model, work):
         "counts_over_frames": "summed over the counted frames" if frames > 1 else "one frame",
         "push_frame": phases["push_frame"], "infer": phases["infer"], "frame": total,
         "glue": {p: glue[p] for p in glue}, "process": end,
-        "macs": sum(r["macs"] for r in rows), "layers": rows,
+        "macs": sum(r["macs"] for r in rows), "layers": rows, "kinds": list(kinds.values()),
         "command": " ".join(shlex.quote(c) for c in cmd),
     }
     if args.mca:
@@ -168,6 +176,12 @@ def text_report(p):
         out.append(f"{r['plan']:5} {r['index']:3d} {r['name'][:34]:34} {r['kind']:10} {r['input']:3} {r['macs']:11d} {r['insns']:11d} "
                    f"{r['sdot']:9d} {r['smmla']:7d} {ideal:>10} {fmt_ratio(r['dot_per_ideal']):>9} "
                    f"{fmt_ratio(r['insns_per_ideal']):>11} {100 * r['dot_share']:5.1f}")
+    out.append(f"per op kind: {'plan':5} {'kind':10} {'in':3} {'ops':>4} {'MACs':>11} {'insns':>11} {'sdot':>9} "
+               f"{'insns/ideal':>11}")
+    for k in p["kinds"]:
+        ratio = fmt_ratio(k["insns"] / (k["macs"] / p["ideal_macs_per_dot"]) if k["macs"] else None)
+        out.append(f"             {k['plan']:5} {k['kind']:10} {k['input']:3} {k['ops']:4d} {k['macs']:11d} "
+                   f"{k['insns']:11d} {k['sdot']:9d} {ratio:>11}")
     for ph in ("push_frame", "infer"):
         ops = sum(r["insns"] for r in p["layers"] if (r["plan"] == "frame") == (ph == "push_frame"))
         out.append(f"{ph}: {p[ph]['insns']} instructions ({ops} in ops, {p['glue'][ph]['insns']} runtime glue and "

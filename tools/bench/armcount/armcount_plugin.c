@@ -20,7 +20,9 @@
  * block would over-count its tail).
  *
  * Markers: every execution of the block at the marker function's entry (by
- * symbol, default sqhoi_armcount_mark; or by address) writes a "mark" line
+ * symbol, default sqhoi_armcount_mark; or by address, which qemu-system-arm
+ * needs: there a Thumb function's first instruction does not resolve to its
+ * symbol, whose value has bit 0 set) writes a "mark" line
  * with the cumulative counters. The guest writes the meaning of its k-th
  * mark itself (the qemu 7.2 API cannot read guest registers), and the report
  * joins the two by index. A single-threaded guest is assumed (one vCPU; the
@@ -94,6 +96,7 @@ static uint64_t g_marker_addr; /* 0: by symbol */
 static uint64_t g_marker_entry; /* the entry seen first (symbol mode), for a sanity warning */
 static uint64_t g_marks;
 static bool g_profile;
+static bool g_system;
 
 /* Encoding classes. aarch64: one little-endian 32-bit word. */
 static int ClassA64(uint32_t w) {
@@ -263,6 +266,9 @@ static void OnExit(qemu_plugin_id_t id, void *udata) {
   int len = snprintf(line, sizeof line, "armcount: %" PRIu64 " instructions, %" PRIu64 " marks", g_count[kInsns],
                      g_marks);
   snprintf(line + len, sizeof line - (size_t)len, "\n");
+  if (g_marks == 0 && g_marker_addr == 0 && g_system)
+    fprintf(stderr, "armcount: no marks: in qemu-system-arm a Thumb function's entry does not resolve to its "
+                    "symbol (its value has bit 0 set); pass marker_addr=0x... (nm)\n");
   if (g_out == NULL) {
     qemu_plugin_outs(line);
     return;
@@ -299,6 +305,7 @@ ARMCOUNT_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *
       return -1;
     }
   }
+  g_system = info->system_emulation;
   if (strcmp(info->target_name, "aarch64") == 0) {
     g_aarch64 = true;
   } else if (strcmp(info->target_name, "arm") != 0) {
