@@ -26,6 +26,18 @@ add_custom_target(armcount
   USES_TERMINAL
   VERBATIM)
 
+if(SQHOI_TESTS)
+  # The plugin on a guest whose counts are known by construction (classes by encoding, marks).
+  add_executable(armcount_known_counts known_counts.S)
+  set_source_files_properties(known_counts.S PROPERTIES COMPILE_OPTIONS "-march=armv8.6-a+dotprod+i8mm")
+  string(REPLACE ";" "|" armcount_emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
+  add_test(NAME armcount.plugin_counts_exactly
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${armcount_emulator}" -DPLUGIN=${armcount_plugin}
+            -DGUEST=$<TARGET_FILE:armcount_known_counts> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/known_counts.txt
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_known_counts.cmake)
+  set_tests_properties(armcount.plugin_counts_exactly PROPERTIES LABELS bench TIMEOUT 60)
+  add_dependencies(armcount_known_counts sqhoi_armcount_plugin)
+endif()
 if(SQHOI_TESTS AND TARGET sqhoi_model_edge)
   # One edge frame: counts exist, NEON convs run sdot, ops + glue = the frame, glue small.
   add_test(NAME armcount.edge_counts_sane

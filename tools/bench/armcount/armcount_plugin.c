@@ -20,7 +20,8 @@
  * block would over-count its tail).
  *
  * Markers: every execution of the block at the marker function's entry (by
- * symbol, default sqhoi_armcount_mark; or by address, which qemu-system-arm
+ * symbol, default sqhoi_armcount_mark, which must have a size as compiled
+ * functions do; or by address, which qemu-system-arm
  * needs: there a Thumb function's first instruction does not resolve to its
  * symbol, whose value has bit 0 set) writes a "mark" line
  * with the cumulative counters. The guest writes the meaning of its k-th
