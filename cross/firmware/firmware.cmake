@@ -104,6 +104,19 @@ if(TARGET sqhoi_model_edge)
     LIBS sqhoi_firmware_model_workload sqhoi_model_edge
     DEFINES SQHOI_FIRMWARE_MODEL_HEADER="edge_model.hpp" SQHOI_FIRMWARE_MODEL_NS=sqhoi_models::edge
     WEIGHTS_REGION DDR)
+  # Exact instruction counts of that frame under the armcount plugin:
+  #   cmake --build --preset cortex-m --target m55_count   (writes build/cortex-m/m55_count.json)
+  if(SQHOI_QEMU_SYSTEM_ARM)
+    include(${PROJECT_SOURCE_DIR}/tools/bench/armcount/plugin.cmake)
+    sqhoi_armcount_plugin(armcount_plugin)
+    find_program(SQHOI_PYTHON3 python3 NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+    set(m55_count ${SQHOI_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/bench/armcount/m55_count.py --plugin ${armcount_plugin}
+      --elf $<TARGET_FILE:firmware_edge_count> --nm ${SQHOI_ARM_NM} --qemu ${SQHOI_QEMU_SYSTEM_ARM})
+    add_custom_target(m55_count COMMAND ${m55_count} --json ${CMAKE_BINARY_DIR}/m55_count.json
+      DEPENDS firmware_edge_count sqhoi_armcount_plugin USES_TERMINAL VERBATIM)
+    add_test(NAME m55_count_sane COMMAND ${m55_count} --check --work ${CMAKE_CURRENT_BINARY_DIR}/m55_count)
+    set_tests_properties(m55_count_sane PROPERTIES LABELS "firmware;bench" TIMEOUT 600)
+  endif()
 endif()
 
 # Every SIMD kernel of the build (Helium) against the scalar reference on the

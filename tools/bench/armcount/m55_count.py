@@ -7,10 +7,12 @@ around every op) on qemu-system-arm's MPS3 AN547 with the armcount TCG plugin, j
 counter snapshots with the labels the image prints at exit (semihosting), and reports per op and per
 frame: all instructions and the MVE (Helium) ones, for both variants, measured in one session.
 
-  m55_count.py --plugin armcount_plugin.so --elf firmware_edge_count.elf [--qemu qemu-system-arm]
-               [--json FILE] [--work DIR]
+  m55_count.py --plugin armcount_plugin.so --elf firmware_edge_count.elf [--nm arm-none-eabi-nm]
+               [--qemu qemu-system-arm] [--json FILE] [--work DIR] [--check]
 
-Counts are exact and deterministic: the same image gives the same numbers.
+The marker is given to the plugin by address (marker_addr, from nm): under qemu-system-arm a Thumb
+function's entry does not resolve to its symbol. --check exits non-zero unless the report is sane
+(the ctest). Counts are exact and deterministic: the same image gives the same numbers.
 """
 import argparse
 import json
@@ -88,15 +90,22 @@ def main():
     ap.add_argument("--plugin", required=True)
     ap.add_argument("--elf", required=True)
     ap.add_argument("--qemu", default="qemu-system-arm")
+    ap.add_argument("--nm", default="arm-none-eabi-nm")
+    ap.add_argument("--check", action="store_true")
     ap.add_argument("--json")
     ap.add_argument("--work")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="m55_count_")
     os.makedirs(work, exist_ok=True)
     counts = os.path.join(work, "edge_count.counts")
+    nm = subprocess.run([args.nm, args.elf], stdout=subprocess.PIPE, text=True, check=True).stdout
+    marker = [l.split()[0] for l in nm.splitlines() if l.endswith(" sqhoi_armcount_mark")]
+    if len(marker) != 1:
+        raise SystemExit(f"m55_count: no single sqhoi_armcount_mark in {args.elf}")
     cmd = shlex.split(args.qemu) + ["-M", "mps3-an547", "-nographic", "-monitor", "none", "-serial", "none",
                                     "-semihosting-config", "enable=on,target=native",
-                                    "-plugin", f"{os.path.abspath(args.plugin)},out={counts}", "-kernel", args.elf]
+                                    "-plugin", f"{os.path.abspath(args.plugin)},out={counts},marker_addr=0x{marker[0]}",
+                                    "-kernel", args.elf]
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     text = r.stdout + r.stderr  # semihosting writes to stderr
     if r.returncode != 0 or "checksum ok" not in text:
@@ -137,6 +146,23 @@ def main():
     mh = h["push_frame"]["mve"] + h["infer"]["mve"]
     ms = s["push_frame"]["mve"] + s["infer"]["mve"]
     print(f"frame (push_frame + infer): scalar {fs} instructions (MVE {ms}), {simd} {fh} (MVE {mh}), ratio {fs / fh:.2f}")
+    if args.check:
+        errors = []
+        if fh <= 0 or fs <= 0:
+            errors.append("no instructions counted")
+        for variant, v in ((("scalar", s), (simd, h))):
+            ops = sum(o["insns"] for o in v["ops"].values())
+            if not 0 < ops <= v["push_frame"]["insns"] + v["infer"]["insns"]:
+                errors.append(f"{variant}: ops {ops} do not fit the frame")
+        for row in rows:
+            if row["kind"] == "conv" and row["simd_mve"] == 0:
+                errors.append(f"conv {row['name']} ran no MVE instruction on {simd}")
+        if fh >= fs:
+            errors.append(f"{simd} frame {fh} is not below the scalar frame {fs}")
+        if errors:
+            print("m55_count: check failed:\n  " + "\n  ".join(errors))
+            return 1
+        print("m55_count: check ok")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"variant": simd, "ops": rows, "scalar": {p: s[p] for p in ("push_frame", "infer")},
