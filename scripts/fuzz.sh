@@ -12,7 +12,7 @@ cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 findings=build/fuzz/findings
 mkdir -p "$findings"
-for name in safetensors config hand_model plan; do
+for name in safetensors config hand_model synth_config clip plan; do
   corpus=build/fuzz/corpus/$name
   rm -rf "$corpus" && mkdir -p "$corpus" && cp tests/fuzz/corpus/$name/* "$corpus"/
   dict=()

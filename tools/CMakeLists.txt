@@ -82,10 +82,16 @@ std::string LinkedModelNames() {
 }  // namespace sqhoi::tools
 ")
 
-add_library(sqhoi_tools_common STATIC common/clips.cpp ${registry_cpp} parity/parity.cpp)
+# The clip readers on their own (no model package): the fuzzer of tests/fuzz links them.
+add_library(sqhoi_clips STATIC common/clips.cpp)
+target_include_directories(sqhoi_clips PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sqhoi_clips PUBLIC sqhoi_codegen_lib sqhoi_synth nlohmann_json::nlohmann_json)
+sqhoi_desktop_target(sqhoi_clips)
+
+add_library(sqhoi_tools_common STATIC ${registry_cpp} parity/parity.cpp)
 target_include_directories(sqhoi_tools_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sqhoi_tools_common PUBLIC sqhoi_codegen_lib sqhoi_runtime sqhoi_synth nlohmann_json::nlohmann_json
-                      ${registry_targets})
+target_link_libraries(sqhoi_tools_common PUBLIC sqhoi_clips sqhoi_codegen_lib sqhoi_runtime sqhoi_synth
+                      nlohmann_json::nlohmann_json ${registry_targets})
 sqhoi_desktop_target(sqhoi_tools_common)
 
 add_executable(sqhoi-parity parity/main.cpp)

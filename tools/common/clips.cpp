@@ -13,8 +13,11 @@
 
 namespace sqhoi::tools {
 
-std::vector<Clip> LoadFixtureClips(const std::string& path, int32_t frames, int32_t height, int32_t width) {
-  const codegen::Safetensors st = codegen::LoadSafetensors(path);
+namespace {
+
+// Every case{k}. of a golden fixture (docs/formats.md).
+std::vector<Clip> FixtureClips(const codegen::Safetensors& st, const std::string& path, int32_t frames,
+                               int32_t height, int32_t width) {
   std::vector<Clip> clips;
   for (int k = 0;; ++k) {
     const std::string prefix = "case" + std::to_string(k) + ".";
@@ -36,8 +39,6 @@ std::vector<Clip> LoadFixtureClips(const std::string& path, int32_t frames, int3
   if (clips.empty()) throw std::runtime_error(path + ": no case0.input.clip in the fixture");
   return clips;
 }
-
-namespace {
 
 std::string FileStem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
@@ -92,10 +93,18 @@ ClipLabels LabelsOf(const synth::ClipInfo& info) {
   return l;
 }
 
-std::vector<Clip> LoadClipFile(const std::string& path, int32_t frames, int32_t height, int32_t width) {
-  const codegen::Safetensors st = codegen::LoadSafetensors(path);
+std::vector<Clip> LoadFixtureClips(const std::string& path, int32_t frames, int32_t height, int32_t width) {
+  return FixtureClips(codegen::LoadSafetensors(path), path, frames, height, width);
+}
+
+std::vector<Clip> ClipsFromFile(const codegen::Safetensors& st, const std::string& path, int32_t frames,
+                                int32_t height, int32_t width) {
   if (st.has("input.clip")) return {ClipFromSynthFile(st, path, frames, height, width)};
-  return LoadFixtureClips(path, frames, height, width);
+  return FixtureClips(st, path, frames, height, width);
+}
+
+std::vector<Clip> LoadClipFile(const std::string& path, int32_t frames, int32_t height, int32_t width) {
+  return ClipsFromFile(codegen::LoadSafetensors(path), path, frames, height, width);
 }
 
 std::vector<Clip> LoadDatasetSplit(const std::string& dir, const std::string& split, const std::string& subset,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "codegen/io/safetensors.hpp"
 #include "tools/synth/synth.hpp"
 
 namespace sqhoi::tools {
@@ -40,6 +41,9 @@ std::vector<Clip> LoadFixtureClips(const std::string& path, int32_t frames, int3
 // A fixture file (case{k}. tensors) or a sqhoi-synth clip file (input.clip
 // and label.* without a prefix; labels are read).
 std::vector<Clip> LoadClipFile(const std::string& path, int32_t frames, int32_t height, int32_t width);
+// The same from a parsed file; `path` names it in errors.
+std::vector<Clip> ClipsFromFile(const codegen::Safetensors& st, const std::string& path, int32_t frames,
+                                int32_t height, int32_t width);
 
 // The `subset` ("train" or "test") clips of split `split` (S0, S1, S2) of a
 // sqhoi-synth dataset directory, the first `limit` of them (0: all).

@@ -27,8 +27,12 @@ int ConfigInt(const nlohmann::json& v, const std::string& where, int lo, int hi)
 }  // namespace
 
 SynthConfig LoadSynthConfig(const std::string& path) {
-  const nlohmann::json j = codegen::ParseJson(codegen::ReadInputFile(path, codegen::kMaxJsonBytes), path);
-  const std::string where = "synth: config '" + path + "'";
+  return ParseSynthConfig(codegen::ReadInputFile(path, codegen::kMaxJsonBytes), path);
+}
+
+SynthConfig ParseSynthConfig(const std::string& text, const std::string& source) {
+  const nlohmann::json j = codegen::ParseJson(text, source);
+  const std::string where = "synth: config '" + source + "'";
   SynthConfig c;
   try {
     c.name = j.at("name").get<std::string>();

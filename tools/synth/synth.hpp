@@ -25,6 +25,8 @@ struct SynthConfig {
   std::vector<std::array<int, 2>> actions;  // (verb, noun)
 };
 SynthConfig LoadSynthConfig(const std::string& path);
+// The same from config.json's text; `source` names it in errors.
+SynthConfig ParseSynthConfig(const std::string& text, const std::string& source);
 
 // Deterministic RNG (splitmix64): same seed, same numbers on every platform.
 class Rng {
