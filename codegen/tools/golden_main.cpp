@@ -25,10 +25,19 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint_path, "model.safetensors")->required();
   app.add_option("--golden", golden_path, "golden.safetensors (case{k}. taps)");
   app.add_option("--backbone", backbone_path, "backbone.safetensors (frames -> backbone.features)");
-  app.add_option("--tolerance", tolerance, "max relative error per tap (max|err| / max|torch|)");
-  app.add_option("--stream-frames", stream_frames, "stream N seeded frames and infer (timing)");
+  app.add_option("--tolerance", tolerance, "max relative error per tap (max|err| / max|torch|), 0..1");
+  app.add_option("--stream-frames", stream_frames, "stream N seeded frames and infer (timing)")
+      ->check(CLI::Range(0, 1000000));
   app.add_flag("--print-graph", print_graph, "print the float graph (one line per node)");
   CLI11_PARSE(app, argc, argv);
+  if (!(tolerance >= 0 && tolerance <= 1)) {  // NaN too: it would pass every tap
+    std::fprintf(stderr, "sqhoi-golden: --tolerance %g: expected a number in 0..1\n", tolerance);
+    return 2;
+  }
+  if (golden_path.empty() && backbone_path.empty() && stream_frames == 0 && !print_graph) {
+    std::fprintf(stderr, "sqhoi-golden: nothing to do: give --golden, --backbone, --stream-frames or --print-graph\n");
+    return 2;
+  }
   try {
     const auto start = std::chrono::steady_clock::now();
     const Graph graph = BuildGraph(LoadConfig(config_path), LoadSafetensors(checkpoint_path));

@@ -10,11 +10,18 @@ if(TARGET sqhoi_model_edge)
            --min-tensor-sqnr-db 14 --min-tensor-cosine 0.98 --min-logit-cosine 0.95
            --min-top1-agreement 0.66 --max-theta-error 0.5 --max-joint-error-mm 20)
   set_tests_properties(parity_edge PROPERTIES LABELS "models;parity" TIMEOUT 600)
-  add_test(NAME tools.reject_bad_flags
-           COMMAND ${CMAKE_COMMAND} -DPARITY=$<TARGET_FILE:sqhoi-parity> -DDEMO=$<TARGET_FILE:sqhoi-demo>
-                   -DSYNTH=$<TARGET_FILE:sqhoi-synth> -DRENDER=$<TARGET_FILE:sqhoi-geometry-render>
-                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tools_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/tools_bad_input.cmake)
-  set_tests_properties(tools.reject_bad_flags PROPERTIES LABELS "models;tools" TIMEOUT 600)
+  # The bad-input suite: one case per class of bad input (deep JSON, numbers in files, the wrong
+  # kind of file, bad weights, flags, media, --help), each a clear error or its documented success,
+  # none a crash or a hang; it prints the table of docs/fuzzing.md. Sanitized in the debug preset.
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME tools.bad_input_suite
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_suite.py
+                   --tool codegen=$<TARGET_FILE:sqhoi-codegen> --tool golden=$<TARGET_FILE:sqhoi-golden>
+                   --tool parity=$<TARGET_FILE:sqhoi-parity> --tool demo=$<TARGET_FILE:sqhoi-demo>
+                   --tool synth=$<TARGET_FILE:sqhoi-synth> --tool render=$<TARGET_FILE:sqhoi-geometry-render>
+                   --tool bench=$<TARGET_FILE:sqhoi-bench>
+                   --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/bad_input)
+  set_tests_properties(tools.bad_input_suite PROPERTIES LABELS "models;tools" TIMEOUT 1200)
 endif()
 if(TARGET sqhoi_model_edge_trained)
   sqhoi_add_test(test_task_tools SOURCES test_task_tools.cpp LIBS sqhoi_tools_common LABELS models)
