@@ -66,6 +66,12 @@ if(TARGET sqhoi_model_edge_trained)
   add_test(NAME demo_rejects_missing_video COMMAND sqhoi-demo --video ${CMAKE_CURRENT_BINARY_DIR}/no_such_video.mp4)
   set_tests_properties(demo_rejects_missing_video PROPERTIES LABELS "models;demo" WILL_FAIL TRUE)
 endif()
+if(TARGET sqhoi_model_edge_trained_16x8)
+  # 50,000 frames of the shipped package (about a minute); under the debug preset's
+  # -O0 + sanitizers the same test runs 2,000 (50,000 would outrun the timeout).
+  sqhoi_add_test(test_soak SOURCES test_soak.cpp LIBS sqhoi_tools_common sqhoi_model_edge_trained_16x8 LABELS models)
+  target_compile_definitions(test_soak PRIVATE SQHOI_SOAK_FRAMES=$<IF:$<CONFIG:Debug>,2000,50000>)
+endif()
 if(TARGET sqhoi_model_paper)
   sqhoi_add_test(test_paper_package SOURCES test_paper_package.cpp LIBS sqhoi_tools_common sqhoi_model_paper LABELS models)
 endif()
