@@ -116,8 +116,9 @@ endif()
 # calibration clips rendered by the host sqhoi-synth as in a firmware project
 # (cross/consumer), so sqhoi-bench and armcount (tools/bench/armcount) count the
 # package users ship, and its consumer checksum runs on the target.
+# (Unless defined above already, e.g. by a test build's coverage packages.)
 if(NOT SQHOI_DESKTOP AND NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" AND SQHOI_SYNTH_EXECUTABLE
-   AND EXISTS "${SQHOI_SYNTH_EXECUTABLE}")
+   AND EXISTS "${SQHOI_SYNTH_EXECUTABLE}" AND NOT TARGET sqhoi_model_edge_trained_16x8)
   sqhoi_add_trained_model(TARGET sqhoi_model_edge_trained_16x8 NAME edge_trained_16x8
     CHECKPOINT_DIR ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
 endif()

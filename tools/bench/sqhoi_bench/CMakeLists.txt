@@ -5,8 +5,9 @@
 
 set(bench_targets "")
 foreach(name edge edge_trained edge_trained_16x8 paper)
-  # Packed packages of a model (models/CMakeLists.txt) first: FindBenchPackage takes the first one this CPU runs.
-  foreach(package ${name}_vnni ${name})
+  # Target packages of a model (models/CMakeLists.txt: _vnni on x86-64, _dotprod on aarch64) first:
+  # FindBenchPackage takes the first one this CPU runs.
+  foreach(package ${name}_vnni ${name}_dotprod ${name})
     if(TARGET sqhoi_model_${package})
       set_target_properties(sqhoi_model_${package} PROPERTIES SQHOI_BENCH_MODEL ${name})
       list(APPEND bench_targets sqhoi_model_${package})
