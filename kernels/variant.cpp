@@ -71,6 +71,7 @@ KernelVariant DetectBest() {
 // -1: not chosen yet. Constant-initialized, trivially destructible.
 std::atomic<int32_t> g_best{-1};
 std::atomic<int32_t> g_active{-1};
+std::atomic<uint32_t> g_ran{0};
 
 }  // namespace
 
@@ -109,5 +110,11 @@ Status SetKernelVariant(KernelVariant variant) {
 }
 
 void ResetKernelVariant() { g_active.store(-1, std::memory_order_relaxed); }
+
+uint32_t RanVariants() { return g_ran.load(std::memory_order_relaxed); }
+void ResetRanVariants() { g_ran.store(0, std::memory_order_relaxed); }
+void NoteRan(KernelVariant variant) {
+  g_ran.fetch_or(uint32_t{1} << static_cast<int32_t>(variant), std::memory_order_relaxed);
+}
 
 }  // namespace sqhoi::kernels

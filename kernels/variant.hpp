@@ -32,4 +32,12 @@ Status SetKernelVariant(KernelVariant variant);
 // Back to BestKernelVariant().
 void ResetKernelVariant();
 
+// What the entry points actually computed with: each call sets bit v (bit
+// kScalar: the reference ran) in one process-wide set, until
+// ResetRanVariants(). The no-scalar-fallback test reads it around every op
+// of a package (docs/performance.md); one relaxed atomic OR per kernel call.
+uint32_t RanVariants();
+void ResetRanVariants();
+void NoteRan(KernelVariant variant);
+
 }  // namespace sqhoi::kernels

@@ -142,9 +142,12 @@ Status Conv2dOn(const KernelContext& context, const Conv2dParams& params, const 
                 const ref::Conv2dResidualT<TOut>* residual, TensorView<TOut> output) {
   const KernelVariant variant = ActiveKernelVariant();
   const ConvFn fn = conv_detail::ConvFor(variant, ActivationTypeOf<TIn>());
-  if (fn == nullptr || filter.shape.rank != 4 || FilterDepth(filter.shape) > simd::kMaxDepth)
+  if (fn == nullptr || filter.shape.rank != 4 || FilterDepth(filter.shape) > simd::kMaxDepth) {
+    NoteRan(KernelVariant::kScalar);
     return ref::Conv2d(params, quant, input, filter, bias, residual, output);
+  }
   SQHOI_RETURN_IF_ERROR(ref::ValidateConv2d(params, quant, input, filter, bias, residual, output));
+  NoteRan(variant);
   const simd::ConvJob job = MakeConvJob(params, quant, input, filter, bias, residual, output);
   const int64_t bytes =
       conv_detail::ConvTaskScratchBytes(variant, ActivationTypeOf<TIn>(), FilterDepth(filter.shape), filter.shape[3],
@@ -308,6 +311,7 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
       job.bias_corr = filter.bias_corr;
       PixelTasks tasks;
       tasks.packed = simd::Conv2dAvx512VnniPacked, tasks.packed_job = &job;
+      NoteRan(KernelVariant::kAvx512Vnni);
       const Shape& f = filter.filter.shape;
       return RunOverPixels(context, int64_t{output.shape[0]} * output.shape[1] * output.shape[2],
                            simd::kPackTilePixels,  // ranges stay whole microkernel tiles

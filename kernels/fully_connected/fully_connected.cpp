@@ -20,9 +20,12 @@ Status FullyConnectedOn(const KernelContext& context, const FullyConnectedParams
                         const TensorView<TOut>& output) {
   const KernelVariant variant = ActiveKernelVariant();
   const conv_detail::ConvFn fn = conv_detail::ConvFor(variant, ActivationTypeOf<TIn>());
-  if (fn == nullptr || input.shape.rank != 2 || input.shape[1] > simd::kMaxDepth)
+  if (fn == nullptr || input.shape.rank != 2 || input.shape[1] > simd::kMaxDepth) {
+    NoteRan(KernelVariant::kScalar);
     return ref::FullyConnected(params, quant, input, weights, bias, output);
+  }
   SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, weights, bias, output));
+  NoteRan(variant);
   SQHOI_RETURN_IF_ERROR(CheckScratch(context, FullyConnectedScratchBytes(weights.shape, ActivationTypeOf<TIn>(), variant),
                                      "fully connected: scratch smaller than FullyConnectedScratchBytes"));
   simd::ConvJob job;
@@ -100,6 +103,7 @@ Status FullyConnectedPackedOn(const KernelContext& context, const FullyConnected
       job.conv.output16 = output.data;  // an int16 head
     job.weights = weights.weights;
     job.bias_corr = weights.bias_corr;
+    NoteRan(KernelVariant::kAvx512Vnni);
     simd::Conv2dAvx512VnniPacked(job, 0, input.shape[0], static_cast<uint8_t*>(context.scratch));
     return Status::Ok();
   }
