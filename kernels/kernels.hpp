@@ -8,6 +8,7 @@
 #include "kernels/context.hpp"
 #include "kernels/conv2d/conv2d.hpp"
 #include "kernels/elementwise/add.hpp"
+#include "kernels/elementwise/elementwise.hpp"
 #include "kernels/fully_connected/fully_connected.hpp"
 #include "kernels/layernorm/layernorm.hpp"
 #include "kernels/matmul/matmul.hpp"

@@ -243,15 +243,15 @@ Status Run(const AttentionOp& a, const RunArgs& args) {
 
 // Requantizes (or copies) one concat input of type TIn into TOut elements at dst.
 template <typename TIn, typename TOut>
-Status ConcatInput(const TensorDesc& in, const TensorDesc& out, const Requantizer& scale, const uint8_t* src,
-                   uint8_t* dst) {
+Status ConcatInput(const kernels::KernelContext& kernel, const TensorDesc& in, const TensorDesc& out,
+                   const Requantizer& scale, const uint8_t* src, uint8_t* dst) {
   const Shape flat = MakeShape(static_cast<int32_t>(in.shape.elements()));
   if (sizeof(TIn) == sizeof(TOut) && in.q.scale == out.q.scale && in.q.zero_point == out.q.zero_point) {
     std::memmove(dst, src, static_cast<size_t>(in.bytes));
     return Status::Ok();
   }
-  return ref::Requantize<TIn, TOut>({in.q.zero_point, out.q.zero_point, scale},
-                                    {reinterpret_cast<const TIn*>(src), flat}, {reinterpret_cast<TOut*>(dst), flat});
+  return kernels::Requantize<TIn, TOut>(kernel, {in.q.zero_point, out.q.zero_point, scale},
+                                        {reinterpret_cast<const TIn*>(src), flat}, {reinterpret_cast<TOut*>(dst), flat});
 }
 
 Status Run(const ConcatOp& c, const RunArgs& args) {
@@ -264,32 +264,30 @@ Status Run(const ConcatOp& c, const RunArgs& args) {
     const uint8_t* src = TensorBytes(p, arena, c.inputs[i]);
     const Requantizer& s = c.input_scales[i];
     if (!Wide(p, c.output))
-      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int8_t>(in, out, s, src, dst)));
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int8_t>(args.kernel, in, out, s, src, dst)));
     else if (Wide(p, c.inputs[i]))
-      SQHOI_RETURN_IF_ERROR((ConcatInput<int16_t, int16_t>(in, out, s, src, dst)));
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int16_t, int16_t>(args.kernel, in, out, s, src, dst)));
     else
-      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int16_t>(in, out, s, src, dst)));
+      SQHOI_RETURN_IF_ERROR((ConcatInput<int8_t, int16_t>(args.kernel, in, out, s, src, dst)));
     dst += in.shape.elements() * DTypeBytes(out.dtype);
   }
   return Status::Ok();
 }
 
 template <typename TIn>
-Status RunLutOf(const Plan& p, const LutOp& l, const TIn* in, uint8_t* arena) {
+Status RunLutOf(const Plan& p, const LutOp& l, const TIn* in, uint8_t* arena, const kernels::KernelContext& kernel) {
   const int8_t* table = Blob<int8_t>(p, l.table_offset);
   int8_t* out = Out8(p, arena, l.output);
   const int32_t n = static_cast<int32_t>(p.tensors[l.output].shape.elements());
-  if (l.channels == 1) return ref::TableLookup(table, {in, MakeShape(n)}, {out, MakeShape(n)});
-  for (int32_t i = 0; i < n; ++i)  // one table per channel: element by element
-    SQHOI_RETURN_IF_ERROR(ref::TableLookup(table + (i % l.channels) * 256, {in + i, MakeShape(1)}, {out + i, MakeShape(1)}));
-  return Status::Ok();
+  if (l.channels == 1) return kernels::TableLookup(kernel, table, {in, MakeShape(n)}, {out, MakeShape(n)});
+  return kernels::TableLookupPerChannel<TIn>(kernel, table, l.channels, {in, MakeShape(n)}, {out, MakeShape(n)});
 }
 
 Status Run(const LutOp& l, const RunArgs& args) {
   const Plan& p = args.plan;
   uint8_t* arena = args.arena;
-  if (Wide(p, l.input)) return RunLutOf(p, l, In16(p, arena, l.input), arena);
-  return RunLutOf(p, l, In8(p, arena, l.input), arena);
+  if (Wide(p, l.input)) return RunLutOf(p, l, In16(p, arena, l.input), arena, args.kernel);
+  return RunLutOf(p, l, In8(p, arena, l.input), arena, args.kernel);
 }
 
 }  // namespace
@@ -368,7 +366,7 @@ int64_t ScratchBytes(const LayerNormOp& n, const ScratchArgs& a) {
 int64_t ScratchBytes(const AddOp&, const ScratchArgs& a) { return kernels::AddScratchBytes(a.variant); }
 int64_t ScratchBytes(const MaxPoolOp&, const ScratchArgs& a) { return kernels::PoolScratchBytes(a.variant); }
 int64_t ScratchBytes(const MeanRowsOp&, const ScratchArgs& a) { return kernels::PoolScratchBytes(a.variant); }
-// Reference only, in the op runner.
+// No scratch on any variant (kernels/elementwise/elementwise.hpp).
 int64_t ScratchBytes(const ConcatOp&, const ScratchArgs&) { return 0; }
 int64_t ScratchBytes(const LutOp&, const ScratchArgs&) { return 0; }
 

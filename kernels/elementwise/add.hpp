@@ -1,7 +1,8 @@
 // Add entry points (TFLite ADD, elementwise_ref.hpp) after a KernelContext:
-// int8 runs add_s8_avx512.cpp when kAvx512Vnni is active, else the
-// reference; int16 is the reference; AddMixed (int16 residual streams) runs
-// the AVX-512 variant too. Output may be an input (in place). No scratch.
+// with kNeonDot active every overload runs add_s8_s16_neon.cpp; with
+// kAvx512Vnni int8 and AddMixed (int16 residual streams) run
+// add_s8_avx512.cpp, int16 the reference; else the reference. Output may be
+// an input (in place). No scratch.
 #pragma once
 
 #include <cstdint>
@@ -19,10 +20,8 @@ constexpr int64_t AddScratchBytes(KernelVariant /*variant*/) { return 0; }
 
 Status Add(const KernelContext& context, const ref::AddQuant& quant, ref::ActivationRange activation,
            TensorView<const int8_t> input1, TensorView<const int8_t> input2, TensorView<int8_t> output);
-inline Status Add(const KernelContext& /*context*/, const ref::AddQuant& quant, ref::ActivationRange activation,
-                  TensorView<const int16_t> input1, TensorView<const int16_t> input2, TensorView<int16_t> output) {
-  return ref::Add<int16_t>(quant, activation, input1, input2, output);
-}
+Status Add(const KernelContext& context, const ref::AddQuant& quant, ref::ActivationRange activation,
+           TensorView<const int16_t> input1, TensorView<const int16_t> input2, TensorView<int16_t> output);
 
 // Output may be input1 when it is int16 (in place).
 Status AddMixed(const KernelContext& context, const ref::AddQuant& quant, ref::ActivationRange activation,

@@ -1,11 +1,12 @@
-// The plain-data description of one validated int8 TFLite ADD that
-// add.cpp hands to the AVX-512 variant. Only plain headers: see
+// The plain-data description of one validated TFLite ADD that add.cpp
+// hands to a SIMD variant. Only plain headers: see
 // conv2d_job.hpp for why a SIMD translation unit must not share inline code.
 #pragma once
 
 #include <cstdint>
 
 #include "kernels/conv2d/conv2d_job.hpp"
+#include "kernels/element_type.hpp"
 
 namespace sqhoi::simd {
 
@@ -30,5 +31,21 @@ struct AddMixedJob {
 
 // Bit-exact with ref::AddMixed<int16_t or int8_t, int8_t, int16_t>.
 void AddMixedAvx512(const AddMixedJob& job);
+
+// Any ADD of the entry points (int8 + int8 -> int8, int16 + int16 -> int16,
+// int16 or int8 + int8 -> int16) for add_s8_s16_neon.cpp.
+struct AddAnyJob {
+  const void* input1 = nullptr;
+  ElementType input1_type = ElementType::kInt8;  // kInt8 or kInt16, as the others
+  const void* input2 = nullptr;
+  ElementType input2_type = ElementType::kInt8;
+  ResidualAdd add;  // quantization and the final clamp (add.input is not read)
+  void* output = nullptr;  // may equal an input of its type (element i is read before it is written)
+  ElementType output_type = ElementType::kInt8;
+  int64_t count = 0;
+};
+
+// Bit-exact with ref::Add<int8_t or int16_t> and ref::AddMixed.
+void AddNeon(const AddAnyJob& job);
 
 }  // namespace sqhoi::simd

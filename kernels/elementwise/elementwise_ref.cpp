@@ -87,7 +87,7 @@ Status Add(const AddQuant& quant, ActivationRange activation, TensorView<const T
 }
 
 template <typename TIn, typename TOut>
-Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) {
+Status ValidateRequantize(const RequantizeQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) {
   SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TIn>(quant.input_zero_point, "requantize: input zero point outside the input type"));
   SQHOI_RETURN_IF_ERROR(CheckZeroPoint<TOut>(quant.output_zero_point, "requantize: output zero point outside the output type"));
   SQHOI_RETURN_IF_ERROR(CheckRequantizer(quant.scale, "requantize: scale requantizer out of range"));
@@ -95,6 +95,12 @@ Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, Ten
     return Status::Error(StatusCode::kInvalidArgument, "requantize: input shape differs from output", output.size(), input.size());
   if (input.data == nullptr || output.data == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "requantize: null data pointer");
+  return Status::Ok();
+}
+
+template <typename TIn, typename TOut>
+Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) {
+  SQHOI_RETURN_IF_ERROR((ValidateRequantize<TIn, TOut>(quant, input, output)));
   const int64_t n = output.size();
   for (int64_t i = 0; i < n; ++i) {
     const int32_t scaled = quant.scale.Apply(int32_t{input.data[i]} - quant.input_zero_point);
@@ -109,18 +115,32 @@ constexpr int32_t LutIndex(int8_t q) { return q; }
 constexpr int32_t LutIndex(int16_t q) { return LutIndexOfInt16(q); }
 
 template <typename TIn>
-Status TableLookupOf(const int8_t* table, const TensorView<const TIn>& input, const TensorView<int8_t>& output) {
+Status ValidateTableLookupOf(const int8_t* table, const TensorView<const TIn>& input, const TensorView<int8_t>& output) {
   if (table == nullptr) return Status::Error(StatusCode::kInvalidArgument, "table lookup: null table");
   if (!(input.shape == output.shape))
     return Status::Error(StatusCode::kInvalidArgument, "table lookup: input shape differs from output", output.size(), input.size());
   if (input.data == nullptr || output.data == nullptr)
     return Status::Error(StatusCode::kInvalidArgument, "table lookup: null data pointer");
+  return Status::Ok();
+}
+
+template <typename TIn>
+Status TableLookupOf(const int8_t* table, const TensorView<const TIn>& input, const TensorView<int8_t>& output) {
+  SQHOI_RETURN_IF_ERROR(ValidateTableLookupOf(table, input, output));
   const int64_t n = output.size();
   for (int64_t i = 0; i < n; ++i) output.data[i] = table[LutIndex(input.data[i]) + 128];
   return Status::Ok();
 }
 
 }  // namespace
+
+Status ValidateTableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output) {
+  return ValidateTableLookupOf(table, input, output);
+}
+
+Status ValidateTableLookup(const int8_t* table, TensorView<const int16_t> input, TensorView<int8_t> output) {
+  return ValidateTableLookupOf(table, input, output);
+}
 
 Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output) {
   return TableLookupOf(table, input, output);
@@ -142,6 +162,12 @@ template Status Add<int16_t>(const AddQuant&, ActivationRange, TensorView<const 
                              TensorView<const int16_t>, TensorView<int16_t>);
 template Status CheckAddMixedQuant<int16_t, int8_t, int16_t>(const AddQuant&, const char*);
 template Status CheckAddMixedQuant<int8_t, int8_t, int16_t>(const AddQuant&, const char*);
+template Status ValidateAddMixed<int8_t, int8_t, int8_t>(const AddQuant&, ActivationRange,
+                                                        const TensorView<const int8_t>&,
+                                                        const TensorView<const int8_t>&, const TensorView<int8_t>&);
+template Status ValidateAddMixed<int16_t, int16_t, int16_t>(const AddQuant&, ActivationRange,
+                                                           const TensorView<const int16_t>&,
+                                                           const TensorView<const int16_t>&, const TensorView<int16_t>&);
 template Status ValidateAddMixed<int16_t, int8_t, int16_t>(const AddQuant&, ActivationRange,
                                                            const TensorView<const int16_t>&,
                                                            const TensorView<const int8_t>&, const TensorView<int16_t>&);
@@ -152,6 +178,13 @@ template Status AddMixed<int16_t, int8_t, int16_t>(const AddQuant&, ActivationRa
                                                    TensorView<const int8_t>, TensorView<int16_t>);
 template Status AddMixed<int8_t, int8_t, int16_t>(const AddQuant&, ActivationRange, TensorView<const int8_t>,
                                                   TensorView<const int8_t>, TensorView<int16_t>);
+#define SQHOI_REQUANTIZE_INSTANTIATE(TIn, TOut)                                                          \
+  template Status ValidateRequantize<TIn, TOut>(const RequantizeQuant&, TensorView<const TIn>, TensorView<TOut>);
+SQHOI_REQUANTIZE_INSTANTIATE(int8_t, int16_t)
+SQHOI_REQUANTIZE_INSTANTIATE(int16_t, int8_t)
+SQHOI_REQUANTIZE_INSTANTIATE(int8_t, int8_t)
+SQHOI_REQUANTIZE_INSTANTIATE(int16_t, int16_t)
+#undef SQHOI_REQUANTIZE_INSTANTIATE
 template Status Requantize<int8_t, int16_t>(const RequantizeQuant&, TensorView<const int8_t>, TensorView<int16_t>);
 template Status Requantize<int16_t, int8_t>(const RequantizeQuant&, TensorView<const int16_t>, TensorView<int8_t>);
 template Status Requantize<int8_t, int8_t>(const RequantizeQuant&, TensorView<const int8_t>, TensorView<int8_t>);

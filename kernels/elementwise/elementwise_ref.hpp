@@ -80,12 +80,18 @@ struct RequantizeQuant {
   Requantizer scale;
 };
 
+// Every check of Requantize without computing (shared with the SIMD variant).
+template <typename TIn, typename TOut>
+Status ValidateRequantize(const RequantizeQuant& quant, TensorView<const TIn> input, TensorView<TOut> output);
 template <typename TIn, typename TOut>
 Status Requantize(const RequantizeQuant& quant, TensorView<const TIn> input, TensorView<TOut> output);
 
 // out[i] = table[in[i] + 128]: any int8 -> int8 function, table built by codegen.
 inline constexpr int kLutEntries = 256;
 Status TableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output);
+// Every check of TableLookup without computing (shared with the SIMD variant).
+Status ValidateTableLookup(const int8_t* table, TensorView<const int8_t> input, TensorView<int8_t> output);
+Status ValidateTableLookup(const int8_t* table, TensorView<const int16_t> input, TensorView<int8_t> output);
 
 // int16 input (symmetric, scale s): the table is indexed by the input rounded
 // to 1/256 of its resolution, i.e. by the int8 value at scale 256 s:

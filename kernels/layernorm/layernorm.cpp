@@ -12,6 +12,12 @@ namespace {
 static_assert(sizeof(Requantizer) == 2 * sizeof(int32_t), "LayerNormJob reads Requantizers as int32 pairs");
 
 #if defined(SQHOI_X86_KERNELS)
+constexpr KernelVariant kSimd = KernelVariant::kAvx512Vnni;  // this build's SIMD LayerNorm
+#elif defined(SQHOI_NEON_KERNELS)
+constexpr KernelVariant kSimd = KernelVariant::kNeonDot;
+#endif
+
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
 // Generic code: the SIMD file calls ref::InvSqrt only through this pointer.
 void InvSqrtForSimd(int64_t v, int32_t* multiplier, int32_t* shift) {
   const ref::InvSqrtResult r = ref::InvSqrt(v);
@@ -24,8 +30,8 @@ template <typename In, typename Out>
 Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const In* input,
                          Out* output) {
   SQHOI_RETURN_IF_ERROR(ref::ValidateLayerNorm(params, dims, input, output));
-#if defined(SQHOI_X86_KERNELS)
-  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
+  if (ActiveKernelVariant() == kSimd) {
     simd::LayerNormJob j;
     j.input = input, j.input_int16 = std::is_same_v<In, int16_t>;
     j.output = output, j.output_int16 = std::is_same_v<Out, int16_t>;
@@ -33,10 +39,16 @@ Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNor
     j.channel_scale = &params.channel_scale[0].multiplier;
     j.channel_bias = params.channel_bias;
     j.inv_sqrt = InvSqrtForSimd;
+    NoteRan(kSimd);
+#if defined(SQHOI_X86_KERNELS)
     simd::LayerNormAvx512(j);
+#else
+    simd::LayerNormNeon(j);
+#endif
     return Status::Ok();
   }
 #endif
+  NoteRan(KernelVariant::kScalar);
   return ref::LayerNorm(params, dims, input, output);
 }
 

@@ -1,6 +1,7 @@
 // LayerNorm entry points: ref::LayerNorm's arguments (layernorm_ref.hpp)
 // after a KernelContext. layernorm_avx512.cpp runs when kAvx512Vnni is
-// active, else the reference; same overloads. No variant needs scratch.
+// active, layernorm_neon.cpp when kNeonDot is, else the reference; same
+// overloads. No variant needs scratch.
 #pragma once
 
 #include <cstdint>

@@ -22,5 +22,6 @@ struct LayerNormJob {
 
 // Computes exactly ref::LayerNorm on a validated job.
 void LayerNormAvx512(const LayerNormJob& job);
+void LayerNormNeon(const LayerNormJob& job);  // layernorm_neon.cpp, the same contract
 
 }  // namespace sqhoi::simd

@@ -13,8 +13,10 @@ bool SimdFits(bool b_transposed, const MatMulShape& sh) {
          simd::MatMulBElements(b_transposed, sh.n, sh.k) <= simd::kMatMulMaxBElements;
 }
 
+// Both SIMD variants share MatMulScratch's layout.
 int64_t ScratchBytes(bool b_transposed, const MatMulShape& sh, KernelVariant variant) {
-  if (variant != KernelVariant::kAvx512Vnni || !SimdFits(b_transposed, sh)) return 0;
+  const bool simd = variant == KernelVariant::kAvx512Vnni || variant == KernelVariant::kNeonDot;
+  if (!simd || !SimdFits(b_transposed, sh)) return 0;
   return simd::MatMulScratch(b_transposed, sh.n, sh.k).bytes;
 }
 
@@ -24,9 +26,14 @@ Status MatMulDispatch(const KernelContext& context, bool b_transposed, const Mat
                       const MatrixSlices<TC>& c) {
   SQHOI_RETURN_IF_ERROR((ref::ValidateMatMul<TA, TC>(b_transposed, sh, q, a, b, c)));
   const bool fits = SimdFits(b_transposed, sh) && (!std::is_same_v<TA, int16_t> || a.zero_point == 0);
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
 #if defined(SQHOI_X86_KERNELS)
-  if (fits && ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
-    SQHOI_RETURN_IF_ERROR(CheckScratch(context, ScratchBytes(b_transposed, sh, KernelVariant::kAvx512Vnni),
+  constexpr KernelVariant variant = KernelVariant::kAvx512Vnni;  // this build's SIMD matmul
+#else
+  constexpr KernelVariant variant = KernelVariant::kNeonDot;
+#endif
+  if (fits && ActiveKernelVariant() == variant) {
+    SQHOI_RETURN_IF_ERROR(CheckScratch(context, ScratchBytes(b_transposed, sh, variant),
                                        b_transposed ? "matmul ABt: scratch smaller than MatMulABtScratchBytes"
                                                     : "matmul AB: scratch smaller than MatMulABScratchBytes"));
     simd::MatMulJob j;
@@ -37,12 +44,18 @@ Status MatMulDispatch(const KernelContext& context, bool b_transposed, const Mat
     j.c = c.data, j.c_type = simd::ElementTypeOf<TC>(), j.c_row = c.row_stride, j.c_head = c.head_stride, j.c_zero_point = c.zero_point;
     j.multiplier = q.output.multiplier, j.shift = q.output.shift;
     j.min = q.activation.min, j.max = q.activation.max;
+    NoteRan(variant);
+#if defined(SQHOI_X86_KERNELS)
     simd::MatMulAvx512(j, static_cast<uint8_t*>(context.scratch));
+#else
+    simd::MatMulNeon(j, static_cast<uint8_t*>(context.scratch));
+#endif
     return Status::Ok();
   }
 #else
   (void)fits, (void)context;
 #endif
+  NoteRan(KernelVariant::kScalar);
   return b_transposed ? ref::MatMulABt<TA, TC>(sh, q, a, b, c) : ref::MatMulAB<TA, TC>(sh, q, a, b, c);
 }
 

@@ -1,9 +1,9 @@
 // Attention matmul entry points: ref::MatMulABt / MatMulAB's arguments
 // (matmul_ref.hpp) after a KernelContext. matmul_s8_s16_avx512.cpp runs when
-// kAvx512Vnni is active (AVX-512 BW inside), for int16 A only with zero point
-// 0 and within the limits of matmul_job.hpp; otherwise (and on other
-// variants) the reference. Instantiated for TA in {int8, uint8, int16} x TC
-// in {int8, int16}.
+// kAvx512Vnni is active (AVX-512 BW inside), matmul_s8_s16_neon.cpp when
+// kNeonDot is, for int16 A only with zero point 0 and within the limits of
+// matmul_job.hpp; otherwise (and on other variants) the reference.
+// Instantiated for TA in {int8, uint8, int16} x TC in {int8, int16}.
 #pragma once
 
 #include <cstdint>

@@ -25,7 +25,7 @@ constexpr int64_t MatMulBElements(bool b_transposed, int32_t n, int32_t k) {
   return b_transposed ? int64_t{n} * MatMulRoundUp(k, 32) : MatMulRoundUp(k, 2) * MatMulRoundUp(n, 16);
 }
 
-// MatMulAvx512's scratch, byte offsets from a 64-byte aligned base: one
+// MatMulAvx512's (and MatMulNeon's) scratch, byte offsets from a 64-byte aligned base: one
 // head's B as int16 offsets, one A row, one row of int32 sums.
 struct MatMulScratchLayout {
   int64_t b16 = 0, a16 = 0, acc = 0, bytes = 0;
@@ -60,5 +60,7 @@ struct MatMulJob {
 // offsets (a - zp_a) fit int16 and that is within the limits above, with
 // MatMulScratch(job.b_transposed, job.n, job.k).bytes of 64-byte aligned scratch.
 void MatMulAvx512(const MatMulJob& job, uint8_t* scratch);
+// The same contract in the same scratch layout on AArch64 NEON (sdot for int8 A * B^T).
+void MatMulNeon(const MatMulJob& job, uint8_t* scratch);
 
 }  // namespace sqhoi::simd

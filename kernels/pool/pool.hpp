@@ -1,5 +1,5 @@
-// Pooling entry points after a KernelContext: the scalar reference
-// (pool_ref.hpp) on every variant for now, so no scratch.
+// Pooling entry points after a KernelContext: pool_s8_s16_neon.cpp when
+// kNeonDot is active, else the scalar reference (pool_ref.hpp). No scratch.
 #pragma once
 
 #include <cstdint>
@@ -15,20 +15,16 @@ namespace sqhoi::kernels {
 // Scratch bytes MaxPool2d / GlobalAveragePool need on `variant`: none.
 constexpr int64_t PoolScratchBytes(KernelVariant /*variant*/) { return 0; }
 
-#define SQHOI_MAX_POOL_FORWARD(T)                                                                          \
-  inline Status MaxPool2d(const KernelContext& /*context*/, const ref::MaxPool2dParams& params,            \
-                          TensorView<const T> input, TensorView<T> output) {                               \
-    return ref::MaxPool2d(params, input, output);                                                          \
-  }
-SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_FORWARD)
-#undef SQHOI_MAX_POOL_FORWARD
+#define SQHOI_MAX_POOL_DECLARE(T)                                                                   \
+  Status MaxPool2d(const KernelContext& context, const ref::MaxPool2dParams& params, TensorView<const T> input, \
+                   TensorView<T> output);
+SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_DECLARE)
+#undef SQHOI_MAX_POOL_DECLARE
 
-#define SQHOI_GLOBAL_AVERAGE_POOL_FORWARD(TIn, TOut)                                                       \
-  inline Status GlobalAveragePool(const KernelContext& /*context*/, const ref::MeanQuant& quant,           \
-                                  TensorView<const TIn> input, TensorView<TOut> output) {                  \
-    return ref::GlobalAveragePool(quant, input, output);                                                   \
-  }
-SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_FORWARD)
-#undef SQHOI_GLOBAL_AVERAGE_POOL_FORWARD
+#define SQHOI_GLOBAL_AVERAGE_POOL_DECLARE(TIn, TOut)                                                     \
+  Status GlobalAveragePool(const KernelContext& context, const ref::MeanQuant& quant, TensorView<const TIn> input, \
+                           TensorView<TOut> output);
+SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_DECLARE)
+#undef SQHOI_GLOBAL_AVERAGE_POOL_DECLARE
 
 }  // namespace sqhoi::kernels

@@ -6,7 +6,7 @@ namespace sqhoi::ref {
 namespace {
 
 template <typename T>
-Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
+Status ValidateMaxPool2dT(const MaxPool2dParams& p, const TensorView<const T>& input, const TensorView<T>& output) {
   if (input.shape.rank != 4 || output.shape.rank != 4)
     return Status::Error(StatusCode::kInvalidArgument, "max pool: input and output must be rank 4 (NHWC)", 4,
                          input.shape.rank != 4 ? input.shape.rank : output.shape.rank);
@@ -30,7 +30,15 @@ Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorVie
   const int64_t out_h = (padded_h - p.filter_h) / p.stride_h + 1, out_w = (padded_w - p.filter_w) / p.stride_w + 1;
   if (output.shape[1] != out_h) return Status::Error(StatusCode::kInvalidArgument, "max pool: output height", out_h, output.shape[1]);
   if (output.shape[2] != out_w) return Status::Error(StatusCode::kInvalidArgument, "max pool: output width", out_w, output.shape[2]);
+  return Status::Ok();
+}
 
+template <typename T>
+Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorView<T> output) {
+  SQHOI_RETURN_IF_ERROR(ValidateMaxPool2dT(p, input, output));
+  const Padding& pad = p.padding;
+  const int32_t batches = input.shape[0], in_h = input.shape[1], in_w = input.shape[2], ch = input.shape[3];
+  const int32_t out_h = output.shape[1], out_w = output.shape[2];
   for (int32_t b = 0; b < batches; ++b) {
     for (int32_t oy = 0; oy < out_h; ++oy) {
       for (int32_t ox = 0; ox < out_w; ++ox) {
@@ -55,7 +63,8 @@ Status MaxPool2dT(const MaxPool2dParams& p, TensorView<const T> input, TensorVie
 }
 
 template <typename TIn, typename TOut>
-Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, TensorView<TOut> output) {
+Status ValidateGlobalAveragePoolT(const MeanQuant& q, const TensorView<const TIn>& input,
+                                  const TensorView<TOut>& output) {
   if (input.shape.rank != 4)
     return Status::Error(StatusCode::kInvalidArgument, "global average pool: input rank (NHWC)", 4, input.shape.rank);
   if (input.data == nullptr || output.data == nullptr)
@@ -75,6 +84,14 @@ Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, Tenso
   if (count * MaxAbsOffset<TIn>(q.input_zero_point) > kAccumulatorMax)
     return Status::Error(StatusCode::kUnsupported, "global average pool: H*W too large for the int32 sum", kAccumulatorMax,
                          count * MaxAbsOffset<TIn>(q.input_zero_point));
+  return Status::Ok();
+}
+
+template <typename TIn, typename TOut>
+Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, TensorView<TOut> output) {
+  SQHOI_RETURN_IF_ERROR((ValidateGlobalAveragePoolT<TIn, TOut>(q, input, output)));
+  const int32_t batches = input.shape[0], ch = input.shape[3];
+  const int64_t count = int64_t{input.shape[1]} * input.shape[2];
   const int32_t n = static_cast<int32_t>(count);
 
   for (int32_t b = 0; b < batches; ++b) {
@@ -94,16 +111,23 @@ Status GlobalAveragePoolT(const MeanQuant& q, TensorView<const TIn> input, Tenso
 
 }  // namespace
 
-#define SQHOI_MAX_POOL_REF_DEFINE(T)                                                                 \
-  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) { \
-    return MaxPool2dT(params, input, output);                                                        \
+#define SQHOI_MAX_POOL_REF_DEFINE(T)                                                                         \
+  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) {         \
+    return MaxPool2dT(params, input, output);                                                                \
+  }                                                                                                          \
+  Status ValidateMaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output) { \
+    return ValidateMaxPool2dT(params, input, output);                                                        \
   }
 SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DEFINE)
 #undef SQHOI_MAX_POOL_REF_DEFINE
 
-#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE(TIn, TOut)                                                        \
-  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) { \
-    return GlobalAveragePoolT(quant, input, output);                                                       \
+#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE(TIn, TOut)                                                           \
+  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output) {    \
+    return GlobalAveragePoolT(quant, input, output);                                                          \
+  }                                                                                                           \
+  Status ValidateGlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input,                       \
+                                   TensorView<TOut> output) {                                                 \
+    return ValidateGlobalAveragePoolT(quant, input, output);                                                  \
   }
 SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE)
 #undef SQHOI_GLOBAL_AVERAGE_POOL_REF_DEFINE

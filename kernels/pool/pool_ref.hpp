@@ -40,8 +40,10 @@ struct MaxPool2dParams {
 #define SQHOI_MAX_POOL_TYPES(X) X(int8_t) X(int16_t)
 #define SQHOI_GLOBAL_AVERAGE_POOL_TYPES(X) X(int8_t, int8_t) X(int16_t, int16_t) X(int16_t, int8_t)
 
-#define SQHOI_MAX_POOL_REF_DECLARE(T) \
-  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output);
+// Validate*: every check of the op without computing (shared with the SIMD variants).
+#define SQHOI_MAX_POOL_REF_DECLARE(T)                                                               \
+  Status MaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output); \
+  Status ValidateMaxPool2d(const MaxPool2dParams& params, TensorView<const T> input, TensorView<T> output);
 SQHOI_MAX_POOL_TYPES(SQHOI_MAX_POOL_REF_DECLARE)
 #undef SQHOI_MAX_POOL_REF_DECLARE
 
@@ -51,8 +53,9 @@ struct MeanQuant {
   Requantizer scale;  // s_in / s_out
 };
 
-#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE(TIn, TOut) \
-  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output);
+#define SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE(TIn, TOut)                                                     \
+  Status GlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output); \
+  Status ValidateGlobalAveragePool(const MeanQuant& quant, TensorView<const TIn> input, TensorView<TOut> output);
 SQHOI_GLOBAL_AVERAGE_POOL_TYPES(SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE)
 #undef SQHOI_GLOBAL_AVERAGE_POOL_REF_DECLARE
 

@@ -7,13 +7,19 @@
 namespace sqhoi::kernels {
 namespace {
 
+#if defined(SQHOI_X86_KERNELS)
+constexpr KernelVariant kSimd = KernelVariant::kAvx512Vnni;  // this build's SIMD softmax
+#elif defined(SQHOI_NEON_KERNELS)
+constexpr KernelVariant kSimd = KernelVariant::kNeonDot;
+#endif
+
 template <typename In, typename Out>
 Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& params, const ref::SoftmaxMask& mask,
                        const ref::SoftmaxDims& dims, const In* input, Out* output) {
   SQHOI_RETURN_IF_ERROR(ref::ValidateSoftmax(params, mask, dims, input, output));
-#if defined(SQHOI_X86_KERNELS)
-  if (dims.keys <= simd::kSoftmaxMaxBufferedKeys && ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
-    SQHOI_RETURN_IF_ERROR(CheckScratch(context, SoftmaxScratchBytes(dims, KernelVariant::kAvx512Vnni),
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
+  if (dims.keys <= simd::kSoftmaxMaxBufferedKeys && ActiveKernelVariant() == kSimd) {
+    SQHOI_RETURN_IF_ERROR(CheckScratch(context, SoftmaxScratchBytes(dims, kSimd),
                                        "softmax: scratch smaller than SoftmaxScratchBytes"));
     simd::SoftmaxJob j;
     j.input = input, j.input_type = simd::ElementTypeOf<In>();
@@ -22,26 +28,37 @@ Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& p
     j.batches = dims.batches, j.queries = dims.queries, j.keys = dims.keys;
     j.multiplier = params.logit_scale.multiplier, j.shift = params.logit_scale.shift;
     j.key_present = mask.key_present, j.valid_keys = mask.valid_keys, j.window = mask.window;
+    NoteRan(kSimd);
+#if defined(SQHOI_X86_KERNELS)
     simd::SoftmaxAvx512(j, static_cast<uint8_t*>(context.scratch));
+#else
+    simd::SoftmaxNeon(j, static_cast<uint8_t*>(context.scratch));
+#endif
     return Status::Ok();
   }
 #else
   (void)context;
 #endif
+  NoteRan(KernelVariant::kScalar);
   return ref::Softmax(params, mask, dims, input, output);
 }
 
 }  // namespace
 
 int64_t SoftmaxScratchBytes(const ref::SoftmaxDims& dims, KernelVariant variant) {
-  if (variant != KernelVariant::kAvx512Vnni || dims.keys < 1 || dims.keys > simd::kSoftmaxMaxBufferedKeys) return 0;
+  const bool simd = variant == KernelVariant::kAvx512Vnni || variant == KernelVariant::kNeonDot;  // one layout
+  if (!simd || dims.keys < 1 || dims.keys > simd::kSoftmaxMaxBufferedKeys) return 0;
   return simd::SoftmaxAvx512ScratchBytes(dims.keys);
 }
 
 bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out) {
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
+  if (ActiveKernelVariant() == kSimd) {
 #if defined(SQHOI_X86_KERNELS)
-  if (ActiveKernelVariant() == KernelVariant::kAvx512Vnni) {
     simd::SoftmaxExpOfDiffAvx512(diff, count, logit_scale.multiplier, logit_scale.shift, out);
+#else
+    simd::SoftmaxExpOfDiffNeon(diff, count, logit_scale.multiplier, logit_scale.shift, out);
+#endif
     return true;
   }
 #endif

@@ -1,6 +1,7 @@
 // Softmax entry points: ref::Softmax's arguments (softmax_ref.hpp) after a
-// KernelContext. softmax_s32_avx512.cpp runs when kAvx512Vnni is active and
-// keys <= 4096 (softmax_job.hpp), else the reference; same overloads.
+// KernelContext. softmax_s32_avx512.cpp runs when kAvx512Vnni is active,
+// softmax_s32_neon.cpp when kNeonDot is, for keys <= 4096 (softmax_job.hpp);
+// else the reference; same overloads.
 #pragma once
 
 #include <cstdint>

@@ -12,8 +12,8 @@ namespace sqhoi::simd {
 // rows run the scalar reference.
 inline constexpr int32_t kSoftmaxMaxBufferedKeys = 4096;
 
-// SoftmaxAvx512's scratch: one row's int32 exps and 16 past the row (whole
-// vector stores), rounded to 64 bytes.
+// SoftmaxAvx512's (and SoftmaxNeon's) scratch: one row's int32 exps and 16
+// past the row (whole vector stores), rounded to 64 bytes.
 constexpr int64_t SoftmaxAvx512ScratchBytes(int32_t keys) { return (int64_t{keys} + 16 + 15) / 16 * 64; }
 
 struct SoftmaxJob {
@@ -34,5 +34,9 @@ void SoftmaxAvx512(const SoftmaxJob& job, uint8_t* scratch);
 // computes it: ExpOnNegativeValues(RoundingDivideByPOT64(diff * multiplier,
 // 31 - shift)), 0 below -32 logits. Lets tests hit rounding ties directly.
 void SoftmaxExpOfDiffAvx512(const int64_t* diff, int32_t count, int32_t multiplier, int32_t shift, int32_t* out);
+
+// The same two on AArch64 NEON (softmax_s32_neon.cpp), in the same scratch.
+void SoftmaxNeon(const SoftmaxJob& job, uint8_t* scratch);
+void SoftmaxExpOfDiffNeon(const int64_t* diff, int32_t count, int32_t multiplier, int32_t shift, int32_t* out);
 
 }  // namespace sqhoi::simd

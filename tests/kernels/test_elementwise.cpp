@@ -435,5 +435,118 @@ TEST_P(Variant, AddMixedMatchesReferenceOnRandomAndEdgeCases) {
   EXPECT_STREQ(sg.message, sw.message);
 }
 
+// int16 + int16 (the residual stream's ADD, zp 0, left shift 15): lengths off
+// the 8-lane width, -32768 / 32767 runs, sums that saturate, clamps, in place.
+TEST_P(Variant, AddInt16MatchesReferenceOnRandomAndEdgeCases) {
+  std::mt19937_64 rng(229);
+  const int32_t lengths[] = {1, 3, 7, 8, 9, 15, 16, 17, 64, 133};
+  for (int i = 0; i < 200; ++i) {
+    const int32_t n = lengths[Uniform(rng, 0, 9)];
+    const double s1 = std::exp2(Uniform(rng, -160, -20) / 10.0), s2 = std::exp2(Uniform(rng, -160, -20) / 10.0);
+    const double s_out = std::max(s1, s2) * std::exp2(Uniform(rng, -20, 30) / 10.0);
+    const oracle::AddParams ap = oracle::MakeAddParams(s1, 0, s2, 0, s_out, 0, 15);
+    const ref::AddQuant q{0, 0, 0, 15, {ap.m1.multiplier, ap.m1.shift}, {ap.m2.multiplier, ap.m2.shift},
+                          {ap.m_out.multiplier, ap.m_out.shift}};
+    ref::ActivationRange act = ref::FullRange<int16_t>();
+    if (Uniform(rng, 0, 2) == 0) act = {Uniform(rng, -32768, 0), Uniform(rng, 0, 32767)};
+    const Shape shape = MakeShape(n);
+    std::vector<int16_t> a(static_cast<size_t>(n)), b(a.size()), want(a.size(), 3), got(a.size(), 5);
+    for (auto& v : a) v = RandomElem<int16_t>(rng);
+    for (auto& v : b) v = RandomElem<int16_t>(rng);
+    if (i % 8 == 0) std::fill(a.begin(), a.end(), int16_t{-32768}), std::fill(b.begin(), b.end(), int16_t{-32768});
+    if (i % 8 == 1) std::fill(a.begin(), a.end(), int16_t{32767}), std::fill(b.begin(), b.end(), int16_t{32767});
+    const std::string what = "case " + std::to_string(i) + " n " + std::to_string(n);
+    ASSERT_TRUE(ref::Add<int16_t>(q, act, {a.data(), shape}, {b.data(), shape}, {want.data(), shape}).ok()) << what;
+    std::vector<int16_t> x = a, y = b;
+    int16_t* out = i % 3 == 0 ? x.data() : i % 3 == 1 ? y.data() : got.data();
+    ASSERT_TRUE(kernels::Add(testing_util::TestContext(), q, act, {x.data(), shape}, {y.data(), shape}, {out, shape}).ok()) << what;
+    for (int32_t e = 0; e < n; ++e) ASSERT_EQ(out[e], want[static_cast<size_t>(e)]) << "element " << e << " " << what;
+  }
+}
+
+// kernels::Requantize against the reference for every type pair: zero points
+// at the type's ends, ties (multiplier 2^30, so x / 2^k lands on halves),
+// positive shifts that saturate, lengths off the 8-lane width, in place.
+template <typename TIn, typename TOut>
+void ExpectRequantizeMatchesReference(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int32_t lengths[] = {1, 5, 7, 8, 9, 16, 23, 100};
+  for (int i = 0; i < 120; ++i) {
+    const int32_t n = lengths[Uniform(rng, 0, 7)];
+    ref::RequantizeQuant q;
+    q.input_zero_point = sizeof(TIn) == 1 ? RandomZeroPoint(rng) : (Uniform(rng, 0, 3) == 0 ? Uniform(rng, -300, 300) : 0);
+    q.output_zero_point = sizeof(TOut) == 1 ? RandomZeroPoint(rng) : (Uniform(rng, 0, 3) == 0 ? Uniform(rng, -300, 300) : 0);
+    switch (Uniform(rng, 0, 2)) {
+      case 0: q.scale = {1 << 30, -Uniform(rng, 0, 12)}; break;  // exact halves: ties
+      case 1: q.scale = {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, 0, 30)}; break;  // saturates
+      default: q.scale = {Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -20, 9)};
+    }
+    const Shape shape = MakeShape(n);
+    std::vector<TIn> x(static_cast<size_t>(n));
+    for (auto& v : x) v = Uniform(rng, 0, 4) == 0 ? std::numeric_limits<TIn>::min() : RandomElem<TIn>(rng);
+    std::vector<TOut> want(x.size(), TOut{3}), got(x.size(), TOut{5});
+    const Status sw = ref::Requantize<TIn, TOut>(q, {x.data(), shape}, {want.data(), shape});
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    TOut* out = got.data();
+    std::vector<TIn> in_place = x;
+    if constexpr (sizeof(TIn) == sizeof(TOut)) {
+      if (i % 2 == 0) out = reinterpret_cast<TOut*>(in_place.data());
+    }
+    const Status sg = kernels::Requantize<TIn, TOut>(testing_util::TestContext(), q, {in_place.data(), shape}, {out, shape});
+    ASSERT_TRUE(sg.ok()) << sg.message;
+    for (int32_t e = 0; e < n; ++e)
+      ASSERT_EQ(int{out[e]}, int{want[static_cast<size_t>(e)]}) << "element " << e << " case " << i << " x " << int{x[e]};
+  }
+  std::vector<TIn> x(4);
+  std::vector<TOut> y(5);
+  const ref::RequantizeQuant q{0, 0, {1 << 30, 0}};
+  const Status sw = ref::Requantize<TIn, TOut>(q, {x.data(), MakeShape(4)}, {y.data(), MakeShape(5)});
+  const Status sg = kernels::Requantize<TIn, TOut>(testing_util::TestContext(), q, {x.data(), MakeShape(4)}, {y.data(), MakeShape(5)});
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
+TEST_P(Variant, RequantizeMatchesReferenceForEveryTypePair) {
+  ExpectRequantizeMatchesReference<int8_t, int8_t>(231);
+  ExpectRequantizeMatchesReference<int8_t, int16_t>(232);
+  ExpectRequantizeMatchesReference<int16_t, int8_t>(233);
+  ExpectRequantizeMatchesReference<int16_t, int16_t>(234);
+}
+
+// kernels::TableLookup: every int8 and every int16 input (the int16 rounding
+// ties at multiples of 128, -32768, 32767) in lengths off the 16-lane width,
+// in place for int8; the per-channel lookup and the errors.
+TEST_P(Variant, TableLookupMatchesReferenceOnEveryInput) {
+  std::mt19937_64 rng(235);
+  int8_t table[ref::kLutEntries * 3];
+  for (int8_t& t : table) t = static_cast<int8_t>(Uniform(rng, -128, 127));
+  for (const int32_t n : {1, 15, 16, 17, 255, 256, 300}) {
+    std::vector<int8_t> x(static_cast<size_t>(n)), want(x.size()), got(x.size());
+    for (int32_t i = 0; i < n; ++i) x[static_cast<size_t>(i)] = static_cast<int8_t>(i * 37 + (i / 256) - 128);
+    const Shape shape = MakeShape(n);
+    ASSERT_TRUE(ref::TableLookup(table, {x.data(), shape}, {want.data(), shape}).ok());
+    ASSERT_TRUE(kernels::TableLookup(testing_util::TestContext(), table, {x.data(), shape}, {got.data(), shape}).ok());
+    EXPECT_EQ(got, want) << n;
+    ASSERT_TRUE(kernels::TableLookup(testing_util::TestContext(), table, {x.data(), shape}, {x.data(), shape}).ok());
+    EXPECT_EQ(x, want) << "in place " << n;
+    std::vector<int8_t> pc_want(x.size()), pc_got(x.size());
+    for (int32_t i = 0; i < n; ++i) pc_want[static_cast<size_t>(i)] = table[(i % 3) * 256 + x[static_cast<size_t>(i)] + 128];
+    ASSERT_TRUE(kernels::TableLookupPerChannel<int8_t>(testing_util::TestContext(), table, 3, {x.data(), shape}, {pc_got.data(), shape}).ok());
+    EXPECT_EQ(pc_got, pc_want) << "per channel " << n;
+  }
+  std::vector<int16_t> x16;
+  for (int v = -32768; v <= 32767; ++v) x16.push_back(static_cast<int16_t>(v));
+  x16.push_back(0);  // 65537 elements: a tail
+  const Shape shape = MakeShape(static_cast<int32_t>(x16.size()));
+  std::vector<int8_t> want(x16.size()), got(x16.size());
+  ASSERT_TRUE(ref::TableLookup(table, {x16.data(), shape}, {want.data(), shape}).ok());
+  ASSERT_TRUE(kernels::TableLookup(testing_util::TestContext(), table, {x16.data(), shape}, {got.data(), shape}).ok());
+  for (size_t i = 0; i < want.size(); ++i) ASSERT_EQ(got[i], want[i]) << "int16 input " << x16[i];
+  const Status sw = ref::TableLookup(nullptr, {x16.data(), shape}, {want.data(), shape});
+  const Status sg = kernels::TableLookup(testing_util::TestContext(), nullptr, {x16.data(), shape}, {got.data(), shape});
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
 }  // namespace
 }  // namespace sqhoi::kernels

@@ -2,6 +2,8 @@
 // formulas (MaxPool; integer_ops::Mean over H, W) written here.
 //
 // The same on int16 tensors (16x8): int16 extremes, padding, the mean formula.
+//
+// Every kernel variant of both against the reference, bit for bit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,9 +12,11 @@
 #include <random>
 #include <vector>
 
+#include "kernels/pool/pool.hpp"
 #include "kernels/pool/pool_ref.hpp"
 #include "tests/kernels/random_quant.hpp"
 #include "tests/kernels/tflite_oracle.hpp"
+#include "tests/kernels/variant_test.hpp"
 
 namespace sqhoi::ref {
 namespace {
@@ -211,3 +215,96 @@ TEST(Pool16x8, GlobalAveragePoolMatchesTheTfliteMeanFormula) {
 
 }  // namespace
 }  // namespace sqhoi::ref
+
+namespace sqhoi::kernels {
+namespace {
+
+using testing_util::RandomElem;
+using testing_util::RandomZeroPoint;
+using testing_util::Uniform;
+
+SQHOI_KERNEL_VARIANT_SUITE(Variant);
+
+// Random shapes with channels off the 16 / 8-lane widths, every padding the
+// window allows, strides, clamps, inputs at the type's minimum (padding must
+// still never win), against ref::MaxPool2d.
+template <typename T>
+void ExpectMaxPoolMatchesReference(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int32_t channels[] = {1, 3, 8, 15, 16, 17, 24, 33, 64};
+  for (int i = 0; i < 150; ++i) {
+    ref::MaxPool2dParams p;
+    p.filter_h = Uniform(rng, 1, 3), p.filter_w = Uniform(rng, 1, 3);
+    p.stride_h = Uniform(rng, 1, 2), p.stride_w = Uniform(rng, 1, 2);
+    p.padding = {Uniform(rng, 0, p.filter_h - 1), Uniform(rng, 0, p.filter_w - 1), Uniform(rng, 0, p.filter_h - 1),
+                 Uniform(rng, 0, p.filter_w - 1)};
+    p.activation = ref::FullRange<T>();
+    if (Uniform(rng, 0, 2) == 0) p.activation = {Uniform(rng, std::numeric_limits<T>::min(), 0), Uniform(rng, 0, std::numeric_limits<T>::max())};
+    const int32_t n = Uniform(rng, 1, 2), h = Uniform(rng, 1, 9), w = Uniform(rng, 1, 9), c = channels[Uniform(rng, 0, 8)];
+    const int32_t oh = (h + p.padding.top + p.padding.bottom - p.filter_h) / p.stride_h + 1;
+    const int32_t ow = (w + p.padding.left + p.padding.right - p.filter_w) / p.stride_w + 1;
+    if (h + p.padding.top + p.padding.bottom < p.filter_h || w + p.padding.left + p.padding.right < p.filter_w) continue;
+    std::vector<T> x(static_cast<size_t>(n) * h * w * c);
+    const bool minimal = i % 10 == 0;
+    for (auto& v : x) v = minimal ? std::numeric_limits<T>::min() : RandomElem<T>(rng);
+    std::vector<T> want(static_cast<size_t>(n) * oh * ow * c, T{3}), got(want.size(), T{5});
+    const Shape in = MakeShape(n, h, w, c), out = MakeShape(n, oh, ow, c);
+    const Status sw = ref::MaxPool2d(p, {x.data(), in}, {want.data(), out});
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    ASSERT_TRUE(kernels::MaxPool2d(testing_util::TestContext(), p, {x.data(), in}, {got.data(), out}).ok());
+    ASSERT_EQ(got, want) << "case " << i << " " << n << "x" << h << "x" << w << "x" << c;
+  }
+  std::vector<T> x(16), y(16);
+  ref::MaxPool2dParams p;
+  const Status sw = ref::MaxPool2d(p, {x.data(), MakeShape(1, 4, 4, 1)}, {y.data(), MakeShape(1, 2, 2, 1)});
+  const Status sg = kernels::MaxPool2d(testing_util::TestContext(), p, {x.data(), MakeShape(1, 4, 4, 1)}, {y.data(), MakeShape(1, 2, 2, 1)});
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
+TEST_P(Variant, MaxPoolMatchesReferenceOnRandomShapesAndMinimalInputs) {
+  ExpectMaxPoolMatchesReference<int8_t>(311);
+  ExpectMaxPoolMatchesReference<int16_t>(312);
+}
+
+// Random H*W (the division's ties when the sum is a half multiple of H*W:
+// equal inputs with scale ~1), zero points at the type's ends, channels off
+// the 8-lane width, scales that clamp, against ref::GlobalAveragePool.
+template <typename TIn, typename TOut>
+void ExpectMeanMatchesReference(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int32_t channels[] = {1, 5, 8, 9, 16, 20, 64};
+  for (int i = 0; i < 150; ++i) {
+    const int32_t n = Uniform(rng, 1, 2), h = Uniform(rng, 1, 8), w = Uniform(rng, 1, 8), c = channels[Uniform(rng, 0, 6)];
+    ref::MeanQuant q;
+    q.input_zero_point = sizeof(TIn) == 1 ? RandomZeroPoint(rng) : (Uniform(rng, 0, 3) == 0 ? Uniform(rng, -200, 200) : 0);
+    q.output_zero_point = sizeof(TOut) == 1 ? RandomZeroPoint(rng) : 0;
+    q.scale = Uniform(rng, 0, 2) == 0 ? Requantizer{1 << 30, 1} : Requantizer{Uniform(rng, 1 << 30, INT32_MAX), Uniform(rng, -12, 4)};
+    std::vector<TIn> x(static_cast<size_t>(n) * h * w * c);
+    for (auto& v : x) v = RandomElem<TIn>(rng);
+    if (i % 7 == 0)  // alternating extremes: sums of halves
+      for (size_t e = 0; e < x.size(); ++e) x[e] = e % 2 ? std::numeric_limits<TIn>::min() : std::numeric_limits<TIn>::max();
+    std::vector<TOut> want(static_cast<size_t>(n) * c, TOut{3}), got(want.size(), TOut{5});
+    const Shape in = MakeShape(n, h, w, c), out = MakeShape(n, c);
+    const Status sw = ref::GlobalAveragePool(q, {x.data(), in}, {want.data(), out});
+    ASSERT_TRUE(sw.ok()) << sw.message;
+    ASSERT_TRUE(kernels::GlobalAveragePool(testing_util::TestContext(), q, {x.data(), in}, {got.data(), out}).ok());
+    ASSERT_EQ(got, want) << "case " << i << " " << n << "x" << h << "x" << w << "x" << c;
+  }
+  std::vector<TIn> x(16);
+  std::vector<TOut> y(3);
+  const Status sw = ref::GlobalAveragePool(ref::MeanQuant{}, {x.data(), MakeShape(1, 4, 4, 1)}, {y.data(), MakeShape(1, 3)});
+  const Status sg = kernels::GlobalAveragePool(testing_util::TestContext(), ref::MeanQuant{}, {x.data(), MakeShape(1, 4, 4, 1)},
+                                               {y.data(), MakeShape(1, 3)});
+  EXPECT_EQ(sg.code, sw.code);
+  EXPECT_STREQ(sg.message, sw.message);
+}
+
+TEST_P(Variant, GlobalAveragePoolMatchesReferenceOnRandomShapesAndTies) {
+  ExpectMeanMatchesReference<int8_t, int8_t>(321);
+  ExpectMeanMatchesReference<int16_t, int16_t>(322);
+  ExpectMeanMatchesReference<int16_t, int8_t>(323);
+}
+
+}  // namespace
+}  // namespace sqhoi::kernels
