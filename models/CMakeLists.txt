@@ -46,6 +46,23 @@ if(SQHOI_VNNI_PACKAGES)
     CALIBRATION ${SQHOI_CALIBRATION})
 endif()
 
+# An aarch64 test build's coverage packages (tests/cross/test_neon_coverage.cpp:
+# no op of a shipped package falls back to the scalar reference on either
+# aarch64 target): edge for aarch64-dotprod, and the shipped edge_trained_16x8
+# (the cross/consumer recipe) for portable and aarch64-dotprod. With
+# sqhoi_model_edge_trained_16x8 defined, tests/firmware also checks the
+# consumer's committed golden on aarch64.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$" AND SQHOI_TESTS AND NOT SQHOI_DESKTOP)
+  sqhoi_add_model(TARGET sqhoi_model_edge_dotprod NAME edge_dotprod CODEGEN_TARGET aarch64-dotprod
+    CHECKPOINT ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/model.safetensors
+    CONFIG ${PROJECT_SOURCE_DIR}/tests/fixtures/edge/config.json
+    CALIBRATION ${SQHOI_CALIBRATION})
+  sqhoi_add_trained_model(TARGET sqhoi_model_edge_trained_16x8 NAME edge_trained_16x8
+    CHECKPOINT_DIR ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE)
+  sqhoi_add_trained_model(TARGET sqhoi_model_edge_trained_16x8_dotprod NAME edge_trained_16x8_dotprod
+    CHECKPOINT_DIR ${PROJECT_SOURCE_DIR}/models/trained/edge INT16_BACKBONE CODEGEN_TARGET aarch64-dotprod)
+endif()
+
 # The trained packages: sqhoi_add_trained_model (cmake/sqhoi_add_model.cmake) holds
 # their recipe (calibration on one sqhoi-synth clip per action from a seed the
 # training dataset does not use, docs/synthetic.md; split token rows, int16
