@@ -5,7 +5,11 @@
 //            sum (a - za)(b - zb) = sum ab - zb sum a - za sum b + K za zb
 //            (sum ab, sum a, sum b are exact in int32 for K <= kMatMulMaxDepth,
 //            and the result is the validated, int32-bounded sum itself);
-//   other A types (uint8 / int16 probabilities, or A * B): operands widened
+//   A * B with uint8 A at zero point 0 (P * V, uint8 probabilities): udot
+//            of A bytes and b' = b + 128 (u8), B packed as [K/4][N_pad][4]:
+//            sum a (b - zb) = sum a b' - (128 + zb) sum a (sum a b' <= K * 255^2,
+//            exact in int32 for K <= kMatMulMaxDepth);
+//   other A types (int16 probabilities, int8 A * B, or a zero point): operands widened
 //            to int16 offsets (a - za, b - zb; the dispatcher sends int16 A
 //            only with za = 0) and multiplied with SMLAL into int32 (exact:
 //            every partial sum is bounded by the validated accumulator bound);
@@ -172,6 +176,42 @@ void MatMulABHead(const MatMulJob& j, int32_t h, int16_t* b16, int16_t* a16, int
   }
 }
 
+// P * V for uint8 A with zero point 0: B as b' = b ^ 0x80 (u8) in
+// [K_pad4/4][N_pad16][4]; each broadcast group of 4 A bytes meets 4 columns
+// per udot, up to 64 columns per pass; A's row sum corrects b' back to b - zb.
+void MatMulABUint8Head(const MatMulJob& j, int32_t h, uint8_t* b8, uint8_t* a8, int32_t* acc) {
+  const int32_t np = RoundUpTo(j.n, 16), kp = RoundUpTo(j.k, 4);
+  for (int32_t t = 0; t < kp; ++t) {
+    uint8_t* d = b8 + int64_t{t / 4} * np * 4 + t % 4;
+    const int8_t* b = j.b + int64_t{h} * j.b_head + int64_t{t} * j.b_row;
+    for (int32_t col = 0; col < np; ++col)
+      d[4 * col] = t < j.k && col < j.n ? static_cast<uint8_t>(b[col] ^ 0x80) : uint8_t{0};
+  }
+  const int32_t correction_factor = 128 + j.b_zero_point;
+  for (int32_t r = 0; r < j.m; ++r) {
+    const uint8_t* a = static_cast<const uint8_t*>(j.a) + int64_t{h} * j.a_head + int64_t{r} * j.a_row;
+    int32_t asum = 0;
+    for (int32_t t = 0; t < j.k; ++t) a8[t] = a[t], asum += a[t];
+    for (int32_t t = j.k; t < kp; ++t) a8[t] = 0;  // padded depth: zero A, whatever b'
+    const int32x4_t correction = vdupq_n_s32(correction_factor * asum);  // <= 255 * K * 255 < 2^31
+    for (int32_t c0 = 0; c0 < np; c0 += 64) {
+      const int vecs = (np - c0) / 4 < 16 ? (np - c0) / 4 : 16;  // 4-column accumulators
+      uint32x4_t s[16];
+      for (auto& v : s) v = vdupq_n_u32(0);
+      for (int32_t t = 0; t < kp; t += 4) {
+        uint32_t four;
+        __builtin_memcpy(&four, a8 + t, 4);
+        const uint8x16_t av = vreinterpretq_u8_u32(vdupq_n_u32(four));
+        const uint8_t* brow = b8 + (int64_t{t / 4} * np + c0) * 4;
+        for (int i = 0; i < vecs; ++i) s[i] = vdotq_u32(s[i], vld1q_u8(brow + 16 * i), av);
+      }
+      for (int i = 0; i < vecs; ++i)
+        vst1q_s32(acc + c0 + 4 * i, vsubq_s32(vreinterpretq_s32_u32(s[i]), correction));
+    }
+    StoreRow(j, h, r, acc);
+  }
+}
+
 }  // namespace
 
 void MatMulNeon(const MatMulJob& j, uint8_t* scratch) {
@@ -187,6 +227,9 @@ void MatMulNeon(const MatMulJob& j, uint8_t* scratch) {
       int8_t* b8 = reinterpret_cast<int8_t*>(b16);
       int32_t* bsum = reinterpret_cast<int32_t*>(b8 + int64_t{j.n} * RoundUpTo(j.k, 16));
       MatMulABtInt8Head(j, h, b8, reinterpret_cast<int8_t*>(a16), bsum, acc);
+    } else if (!j.b_transposed && j.a_type == ElementType::kUInt8 && j.a_zero_point == 0) {
+      // [K_pad4][N_pad16] bytes <= b16's K_pad2 * N_pad16 * 2; the A row in a16's bytes.
+      MatMulABUint8Head(j, h, reinterpret_cast<uint8_t*>(b16), reinterpret_cast<uint8_t*>(a16), acc);
     } else if (j.b_transposed) {
       MatMulABtWideHead(j, h, b16, a16, acc);
     } else {

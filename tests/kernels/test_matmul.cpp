@@ -260,6 +260,23 @@ TEST_P(Variant, MatMulInt16AMatchesReference) {
   MatMulRandomSuite<int16_t, int16_t>(86, 40);
 }
 
+// P * V as the attention op runs it: uint8 probabilities at zero point 0
+// (NEON's udot path), depths and widths off the 4 / 16 / 64 blocks, 0 / 255
+// one element in four, and the model's shapes.
+TEST_P(Variant, MatMulUint8ProbabilitiesAtZeroPointZeroMatchReference) {
+  std::mt19937_64 rng(88);
+  const int32_t shapes[][3] = {{1, 1, 1}, {3, 5, 3}, {7, 17, 9}, {9, 64, 9}, {20, 65, 130}, {129, 64, 129}, {2, 130, 257}};
+  for (const auto& s : shapes)
+    for (int rep = 0; rep < 3; ++rep) {
+      MatMulCase mc = RandomMatMul<uint8_t, int8_t>(rng, false, s[0], s[1], s[2]);
+      mc.zp_a = 0;
+      ExpectMatMulMatchesReference<uint8_t, int8_t>(rng, false, mc);
+      MatMulCase wide = RandomMatMul<uint8_t, int16_t>(rng, false, s[0], s[1], s[2]);
+      wide.zp_a = 0;
+      ExpectMatMulMatchesReference<uint8_t, int16_t>(rng, false, wide);
+    }
+}
+
 // The model's attention shapes (d_head 64, up to 257 tokens), shapes past
 // the stack limits (reference fallback), and identical errors.
 TEST_P(Variant, MatMulModelShapesLimitsAndErrorsMatchReference) {
