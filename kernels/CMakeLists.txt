@@ -14,7 +14,7 @@ foreach(op ${SQHOI_KERNEL_OPS})
     list(APPEND SQHOI_KERNEL_SOURCES ${op}/${op}.cpp)
   endif()
 endforeach()
-list(APPEND SQHOI_KERNEL_SOURCES elementwise/add.cpp)
+list(APPEND SQHOI_KERNEL_SOURCES elementwise/add.cpp conv2d/conv2d_max_pool.cpp)
 add_library(sqhoi_kernels STATIC ${SQHOI_KERNEL_SOURCES})
 
 # SIMD variants: per-file ISA flags, so the library still runs on CPUs

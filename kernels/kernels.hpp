@@ -7,6 +7,7 @@
 
 #include "kernels/context.hpp"
 #include "kernels/conv2d/conv2d.hpp"
+#include "kernels/conv2d/conv2d_max_pool.hpp"
 #include "kernels/elementwise/add.hpp"
 #include "kernels/elementwise/elementwise.hpp"
 #include "kernels/fully_connected/fully_connected.hpp"
