@@ -55,6 +55,19 @@ Status PackedWeights(const Plan& p, const uint8_t* arena, int16_t weights, int16
                                        p.tensors[input].q.zero_point, TensorBytes(p, arena, weights), w.bytes, out);
 }
 
+// A conv's fused max pool (ConvOp::pool_kernel_h > 0) as the kernel takes it.
+kernels::MaxPoolStripes FusedPool(const ConvOp& c, bool wide_output) {
+  kernels::MaxPoolStripes s;
+  s.pool.filter_h = c.pool_kernel_h;
+  s.pool.filter_w = c.pool_kernel_w;
+  s.pool.stride_h = c.pool_stride_h;
+  s.pool.stride_w = c.pool_stride_w;
+  s.pool.padding = {c.pool_pad_top, c.pool_pad_left, c.pool_pad_top, c.pool_pad_left};
+  s.pool.activation = wide_output ? ref::FullRange<int16_t>() : ref::FullRange<int8_t>();
+  s.stripe_rows = c.pool_stripe_rows;
+  return s;
+}
+
 template <typename TIn, typename TOut>
 Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const kernels::KernelContext& kernel) {
   const ConvOp& c = p.convs[index];
@@ -79,6 +92,16 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const kernels::Ke
     residual.quant = {c.conv_zero_point, r.q.zero_point, out.q.zero_point, c.residual_left_shift,
                       c.conv_scale, c.residual_scale, c.sum_scale};
     fused = &residual;
+  }
+  if (c.pool_kernel_h != 0) {
+    const kernels::MaxPoolStripes stripes = FusedPool(c, sizeof(TOut) == 2);
+    if (Packed(p, c.weights)) {
+      kernels::PackedConv2dFilter filter;
+      SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
+      return kernels::Conv2dMaxPool(kernel, params, quant, input, filter, stripes, output);
+    }
+    return kernels::Conv2dMaxPool(kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
+                                  Bias(p, arena, c.bias), stripes, output);
   }
   if (Packed(p, c.weights)) {
     kernels::PackedConv2dFilter filter;
@@ -331,12 +354,22 @@ kernels::ActivationType TypeOf(const Plan& p, int16_t t) {
   return Wide(p, t) ? kernels::ActivationType::kInt16 : kernels::ActivationType::kInt8;
 }
 
+// A fused max pool's: the stripe's conv rows, then the conv's scratch over
+// one stripe, which the pool's shares (kernels/conv2d/conv2d_max_pool.hpp).
 int64_t ScratchBytes(const ConvOp& c, const ScratchArgs& a) {
   const Plan& p = a.plan;
-  const int64_t one = kernels::Conv2dPackedScratchBytes(p.tensors[c.weights].shape, Nhwc(p.tensors[c.output].shape),
-                                                        TypeOf(p, c.input), a.variant);  // packed or not: the max
+  const Shape result = ConvResultShape(p, c);
+  const kernels::MaxPoolStripes stripes = FusedPool(c, Wide(p, c.output));
+  const bool pooled = c.pool_kernel_h != 0;
+  const int64_t one = kernels::Conv2dPackedScratchBytes(
+      p.tensors[c.weights].shape, pooled ? kernels::Conv2dMaxPoolStripeShape(result, stripes) : result,
+      TypeOf(p, c.input), a.variant);  // packed or not: the max
   // A task's slice never exceeds the whole range's (the kernels round each slice up).
-  return a.tasks > 1 && one > 0 ? int64_t{a.tasks} * kernels::RoundUpScratch(one) : one;
+  const int64_t conv = a.tasks > 1 && one > 0 ? int64_t{a.tasks} * kernels::RoundUpScratch(one) : one;
+  if (!pooled) return conv;
+  const int64_t pool = kernels::PoolScratchBytes(a.variant);
+  return kernels::RoundUpScratch(kernels::Conv2dMaxPoolStripeBytes(result, TypeOf(p, c.output), stripes)) +
+         (conv > pool ? conv : pool);
 }
 
 int64_t ScratchBytes(const LinearOp& l, const ScratchArgs& a) {
@@ -371,6 +404,12 @@ int64_t ScratchBytes(const ConcatOp&, const ScratchArgs&) { return 0; }
 int64_t ScratchBytes(const LutOp&, const ScratchArgs&) { return 0; }
 
 }  // namespace
+
+Shape ConvResultShape(const Plan& p, const ConvOp& c) {
+  const Shape &in = p.tensors[c.input].shape, &w = p.tensors[c.weights].shape;
+  return MakeShape(1, (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1, (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1,
+                   w[0]);
+}
 
 int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v, int32_t tasks) {
   const ScratchArgs args{p, v, tasks};

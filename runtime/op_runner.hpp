@@ -42,6 +42,11 @@ Status RunOp(const Plan& plan, const Op& op, uint8_t* arena, int32_t valid, cons
 // each), every other op for one.
 int64_t OpScratchBytes(const Plan& plan, const Op& op, kernels::KernelVariant variant, int32_t tasks = 1);
 
+// A conv's own result, NHWC [1, H, W, C_out]: its output's shape, or with a
+// fused max pool the shape before pooling (which never exists whole). For a
+// plan ValidatePlan accepted.
+Shape ConvResultShape(const Plan& plan, const ConvOp& conv);
+
 // The number of leading keys visible under `mask` with `valid` frames (every
 // mask kind is "keys < VisibleKeys", plus the window rule for kBlock).
 constexpr int32_t VisibleKeys(const MaskSpec& mask, int32_t valid, int32_t keys) {

@@ -124,7 +124,17 @@ enum class FieldRole : uint8_t {
   X(kParam, int32_t, residual_left_shift, 20)                                               \
   X(kParam, Requantizer, conv_scale, {})                                                    \
   X(kParam, Requantizer, residual_scale, {})                                                \
-  X(kParam, Requantizer, sum_scale, {})
+  X(kParam, Requantizer, sum_scale, {})                                                     \
+  /* A fused max pool (plan v8; pool_kernel_h 0: none): `output` is the pooled result and */ \
+  /* the conv result never exists whole: kernels::Conv2dMaxPool streams it in stripes of */  \
+  /* pool_stripe_rows output rows through the scratch. No residual then. */                  \
+  X(kParam, int32_t, pool_kernel_h, 0)                                                      \
+  X(kParam, int32_t, pool_kernel_w, 0)                                                      \
+  X(kParam, int32_t, pool_stride_h, 1)                                                      \
+  X(kParam, int32_t, pool_stride_w, 1)                                                      \
+  X(kParam, int32_t, pool_pad_top, 0) /* bottom equals top */                               \
+  X(kParam, int32_t, pool_pad_left, 0) /* right equals left */                              \
+  X(kParam, int32_t, pool_stripe_rows, 1)
 
 // Max pooling over [H, W, C]; padded positions never win.
 #define SQHOI_FIELDS_MaxPoolOp(X)    \

@@ -17,7 +17,8 @@
 namespace sqhoi {
 
 // Bumped on every incompatible change; Runtime rejects other versions.
-inline constexpr uint32_t kPlanVersion = 7;  // 6: Op::scratch; 7: Plan::target, TensorDesc::layout
+inline constexpr uint32_t kPlanVersion = 8;  // 6: Op::scratch; 7: Plan::target, TensorDesc::layout;
+                                             // 8: ConvOp's fused max pool
 // Every planned arena buffer, the ring and every blob entry start on this
 // boundary; views into them (rows of a token set) need only dtype alignment.
 inline constexpr int64_t kPlanAlignment = 64;

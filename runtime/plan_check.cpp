@@ -204,8 +204,22 @@ Status CheckOp(const Plan& p, const ConvOp& c) {
   if (c.pad_top >= w[1] || c.pad_left >= w[2]) return Invalid("conv: padding not below kernel size");
   // PyTorch's symmetric padding: out = (in + 2 pad - kernel) / stride + 1.
   // In int64: in + 2 pad overflows int32 for pads near INT32_MAX.
-  const int64_t out_h = (int64_t{in[0]} + 2 * int64_t{c.pad_top} - w[1]) / c.stride_h + 1;
-  const int64_t out_w = (int64_t{in[1]} + 2 * int64_t{c.pad_left} - w[2]) / c.stride_w + 1;
+  int64_t out_h = (int64_t{in[0]} + 2 * int64_t{c.pad_top} - w[1]) / c.stride_h + 1;
+  int64_t out_w = (int64_t{in[1]} + 2 * int64_t{c.pad_left} - w[2]) / c.stride_w + 1;
+  if (c.pool_kernel_h != 0) {  // a fused max pool: the output is pooled
+    if (out_h < 1 || out_w < 1) return Invalid("conv: filter larger than the padded input");
+    if (c.residual != kNoTensor) return Invalid("conv: a fused max pool and a fused residual together");
+    if (c.pool_kernel_h < 1 || c.pool_kernel_w < 1 || c.pool_stride_h < 1 || c.pool_stride_w < 1 ||
+        c.pool_pad_top < 0 || c.pool_pad_left < 0 || c.pool_pad_top >= c.pool_kernel_h ||
+        c.pool_pad_left >= c.pool_kernel_w)
+      return Invalid("conv: fused max pool kernel, stride or padding");
+    if (out_h + 2 * c.pool_pad_top < c.pool_kernel_h || out_w + 2 * c.pool_pad_left < c.pool_kernel_w)
+      return Invalid("conv: fused max pool larger than the padded conv result");
+    out_h = (out_h + 2 * int64_t{c.pool_pad_top} - c.pool_kernel_h) / c.pool_stride_h + 1;
+    out_w = (out_w + 2 * int64_t{c.pool_pad_left} - c.pool_kernel_w) / c.pool_stride_w + 1;
+    if (c.pool_stripe_rows < 1 || c.pool_stripe_rows > out_h)
+      return Invalid("conv: fused max pool stripe rows not in [1, pooled height]", out_h, c.pool_stripe_rows);
+  }
   if (out[0] != out_h) return Invalid("conv: output height", out_h, out[0]);
   if (out[1] != out_w) return Invalid("conv: output width", out_w, out[1]);
   SQHOI_RETURN_IF_ERROR(CheckRequantTable(p, c.requant_offset, w[0], false,

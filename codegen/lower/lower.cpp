@@ -255,6 +255,7 @@ class Lowerer {
     index_[frame.name] = p_.frame_input;
     first_[p_.frame_input] = last_[p_.frame_input] = step_;
     PlanResidualFusions(sg);
+    PlanPoolFusions(sg);
     for (const Node& n : sg.nodes) LowerNode(n);
     if (!normalized_.empty() && !normalize_folded_)
       throw std::runtime_error("lower: the normalize output '" + normalized_ + "' must feed a conv");
@@ -357,6 +358,45 @@ class Lowerer {
     }
   }
 
+  // conv -> MaxPool becomes one ConvOp with the pool (streamed in stripes,
+  // kernels::Conv2dMaxPool) when the pool is the conv output's only reader,
+  // the conv has no fused residual, and a stripe is less than the whole conv
+  // result (else streaming saves nothing).
+  void PlanPoolFusions(const Subgraph& sg) {
+    if (!opt_.fuse_pools) return;
+    std::map<std::string, int32_t> readers;
+    for (const Subgraph* s : {&g_.backbone, &g_.temporal}) {
+      for (const Node& n : s->nodes)
+        for (const std::string& in : n.inputs) ++readers[in];
+      for (const std::string& out : s->outputs) ++readers[out];
+    }
+    std::map<std::string, const Node*> convs;
+    for (const Node& n : sg.nodes)
+      if (std::holds_alternative<graph::Conv2d>(n.op)) convs[n.output] = &n;
+    for (const Node& n : sg.nodes) {
+      if (!std::holds_alternative<graph::MaxPool>(n.op) || n.inputs.size() != 1) continue;
+      const std::string& conv = n.inputs[0];
+      if (convs.count(conv) == 0 || readers[conv] != 1 || fused_.count(conv) != 0) continue;
+      const graph::MaxPool& pool = std::get<graph::MaxPool>(n.op);
+      const std::vector<int32_t>& conv_shape = g_.tensor(conv).shape;  // [H, W, C]
+      const int32_t rows = PoolStripeRows(int64_t{conv_shape.at(1)} * conv_shape.at(2) * sqhoi::DTypeBytes(BackboneType()),
+                                          pool, g_.tensor(n.output).shape.at(0));
+      if (int64_t{rows - 1} * pool.stride + pool.kernel >= conv_shape.at(0)) continue;
+      pooled_[conv] = {&n, rows};
+      fused_pools_.insert(n.output);
+    }
+  }
+
+  // Pool output rows per stripe of a fused conv + max pool: as many as keep
+  // the stripe's conv rows ((rows - 1) * stride + kernel) within
+  // opt_.pool_stripe_bytes, at least one.
+  int32_t PoolStripeRows(int64_t conv_row_bytes, const graph::MaxPool& pool, int32_t pooled_h) const {
+    int32_t rows = 1;
+    while (rows < pooled_h && (int64_t{rows} * pool.stride + pool.kernel) * conv_row_bytes <= opt_.pool_stripe_bytes)
+      ++rows;
+    return rows;
+  }
+
   void LowerNode(const Node& n) {
     std::visit([&](const auto& op) { Lower(n, op); }, n.op);
   }
@@ -418,7 +458,17 @@ class Lowerer {
     c.pad_values_offset = pad_values_offset;
     const TensorInfo& out = g_.tensor(n.output);
     const int64_t macs = out.elements() * op.kernel_h * op.kernel_w * in_c;
-    if (fused == fused_.end()) {
+    const auto pooled = pooled_.find(n.output);
+    if (pooled != pooled_.end()) {
+      const graph::MaxPool& pool = std::get<graph::MaxPool>(pooled->second.pool->op);
+      c.pool_kernel_h = c.pool_kernel_w = pool.kernel;
+      c.pool_stride_h = c.pool_stride_w = pool.stride;
+      c.pool_pad_top = c.pool_pad_left = pool.pad;
+      c.pool_stripe_rows = pooled->second.stripe_rows;
+      const TensorInfo& pooled_out = g_.tensor(pooled->second.pool->output);
+      // Max keeps the conv's scale, as Lower(graph::MaxPool) does.
+      c.output = Output(pooled_out.name, out_q, false, macs, out_type);
+    } else if (fused == fused_.end()) {
       c.output = Output(n.output, out_q, true, macs, out_type);
     } else {
       FuseResidual(*fused->second.add, fused->second.conv_input, out_q, c);
@@ -475,6 +525,7 @@ class Lowerer {
   }
 
   void Lower(const Node& n, const graph::MaxPool& op) {
+    if (fused_pools_.count(n.output)) return;  // computed by its conv
     sqhoi::MaxPoolOp m;
     m.input = In(n, 0, opt_.int16_backbone);
     m.kernel_h = m.kernel_w = op.kernel;
@@ -801,6 +852,12 @@ class Lowerer {
   std::vector<InPlaceCandidate> in_place_;
   std::map<std::string, FusedAdd> fused_;  // conv output -> the Add it computes
   std::set<std::string> fused_adds_;
+  struct FusedPool {
+    const Node* pool = nullptr;
+    int32_t stripe_rows = 1;
+  };
+  std::map<std::string, FusedPool> pooled_;  // conv output -> the MaxPool fused into it
+  std::set<std::string> fused_pools_;
   std::set<std::string> int16_outputs_;  // int16 residual-stream tensors
   std::map<std::string, std::vector<const Node*>> readers_;  // temporal tensor -> its reader nodes
   std::set<std::string> blob_names_;      // LayerNorm modules already in the blob

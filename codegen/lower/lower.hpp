@@ -11,6 +11,7 @@
 // - Slices and reshapes are views (no op); MaxPool keeps its input's params.
 // - theta_raw -> theta is an 11-channel table (the decode as int8 LUT).
 // - A residual block's conv + Add is one ConvOp with `residual` (fuse_residuals).
+// - A conv + MaxPool (the stem) is one ConvOp with the pool (fuse_pools).
 // - int16_streams: the residual streams of the named temporal modules are
 //   int16 (symmetric, zero point 0): every Add or Concat there whose readers
 //   are only LayerNorms and Adds (the pre-LN residual stream: the module's
@@ -39,6 +40,14 @@ struct LowerOptions {
   // conv (no activation) -> Add(+ReLU) as one ConvOp with the residual, when
   // the Add is the conv output's only reader; same bits either way.
   bool fuse_residuals = true;
+  // conv -> MaxPool as one ConvOp streaming the conv result through the
+  // pool in row stripes, when the pool is its only reader (the stem: the
+  // conv's whole output is never in the arena); same bits either way.
+  bool fuse_pools = true;
+  // A stripe's conv rows take at most this many bytes (at least one pool
+  // row's worth): small stripes keep the stem's arena peak small; each is one
+  // conv call of a few hundred pixels. A conv result that fits is not streamed.
+  int64_t pool_stripe_bytes = 8 * 1024;
   // Temporal modules (first name component: app_encoder, geo_decoder,
   // hand_encoder, inter_decoder) whose residual stream is int16.
   std::set<std::string> int16_streams;

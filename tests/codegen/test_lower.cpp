@@ -42,9 +42,11 @@ class LowerTest : public ::testing::Test {
   }
   static Package LowerWith(ObserverKind kind, bool fuse_residuals = true, std::set<std::string> int16_streams = {},
                            std::set<std::string> int16_linears = {}, bool int16_backbone = false,
-                           int32_t threads = 1) {
+                           int32_t threads = 1, bool fuse_pools = true) {
     LowerOptions o;
     o.threads = threads;
+    o.fuse_pools = fuse_pools;
+    o.pool_stripe_bytes = 1024;  // the tiny stem (16x16x8 conv1) in stripes of a few rows
     o.int16_backbone = int16_backbone;
     o.int16_streams = std::move(int16_streams);
     o.int16_linears = std::move(int16_linears);
@@ -174,6 +176,43 @@ TEST_F(LowerTest, FusedResidualConvsAreBitIdenticalToConvThenAdd) {
   kernels::ResetKernelVariant();
 }
 
+// The stem's conv + max pool as one streamed ConvOp gives the very bits of
+// conv then MaxPool, int8 and 16x8, on the scalar reference and the best
+// variant: every op output of the fused plan equals the unfused plan's tensor
+// of that name; only the conv1 result is gone. (The arena it saves: the
+// paper and edge package tests; this tiny model peaks elsewhere.)
+TEST_F(LowerTest, FusedStemPoolIsBitIdenticalToConvThenMaxPool) {
+  for (const bool int16_backbone : {false, true}) {
+    const Package fused = LowerWith(ObserverKind::kMinMax, true, {}, {}, int16_backbone, 1, true);
+    const Package plain = LowerWith(ObserverKind::kMinMax, true, {}, {}, int16_backbone, 1, false);
+    ASSERT_EQ(plain.max_pools.size(), 1u);
+    EXPECT_TRUE(fused.max_pools.empty());
+    ASSERT_EQ(fused.convs.size(), plain.convs.size());
+    const sqhoi::ConvOp& stem = fused.convs[0];
+    EXPECT_EQ(stem.pool_kernel_h, 3);
+    EXPECT_EQ(stem.pool_stride_h, 2);
+    EXPECT_EQ(stem.pool_pad_top, 1);
+    EXPECT_GE(stem.pool_stripe_rows, 1);
+    EXPECT_EQ(std::string(fused.names.data().c_str() + fused.tensors[stem.output].name), "backbone.maxpool");
+    EXPECT_TRUE(sqhoi::ValidatePlan(fused.View()).ok());
+    EXPECT_FALSE(CheckPlanDataflow(fused.View()).has_value());
+    const CalibrationClip clip = SyntheticClip(5, 1, config_->frames, config_->image_size);
+    for (kernels::KernelVariant v : {kernels::KernelVariant::kScalar, kernels::BestKernelVariant()}) {
+      ASSERT_TRUE(kernels::SetKernelVariant(v).ok());
+      const OpOutputs a = RunFrames(fused, clip, config_->image_size), b = RunFrames(plain, clip, config_->image_size);
+      EXPECT_EQ(a.bytes.size() + 1, b.bytes.size());
+      EXPECT_EQ(a.bytes.count("backbone.conv1"), 0u);
+      for (const auto& [name, bytes] : a.bytes) {
+        const auto it = b.bytes.find(name);
+        ASSERT_NE(it, b.bytes.end()) << name;
+        EXPECT_TRUE(bytes == it->second) << name << " differs on " << kernels::KernelVariantName(v)
+                                         << (int16_backbone ? " (16x8)" : "");
+      }
+    }
+  }
+  kernels::ResetKernelVariant();
+}
+
 TEST_F(LowerTest, ThePlanHasTheRuntimesInputsAndOutputs) {
   const Package p = LowerWith(ObserverKind::kMinMax);
   const sqhoi::Plan plan = p.View();
@@ -205,14 +244,14 @@ TEST_F(LowerTest, RenderingIsDeterministic) {
 
 // The int8 plan run by sqhoi::Runtime tracks the float reference end to end.
 // Thresholds: measured on this tiny random model (29 dB noun logits .. 43 dB
-// conv1), minus a 9 dB margin; a wrong scale or requantizer anywhere drops
+// the stem), minus a 9 dB margin; a wrong scale or requantizer anywhere drops
 // SQNR to about 0 dB.
 TEST_F(LowerTest, QuantizedSimulationTracksTheFloatReference) {
   const Package p = LowerWith(ObserverKind::kMinMax);
   FloatExecutor executor(*graph_);
   auto source = OpenClipSource("synthetic:2:9", config_->frames, config_->image_size);
   const auto errors = SimulateQuantized(p, executor, *source, 2);
-  for (const char* name : {"backbone.conv1", "clip.features", "app_encoder.out", "action_logits", "verb_logits",
+  for (const char* name : {"backbone.maxpool", "clip.features", "app_encoder.out", "action_logits", "verb_logits",
                            "noun_logits", "theta"}) {
     if (std::string(name) == "clip.features") continue;  // written by the runtime, not an op
     const auto it = errors.find(name);
@@ -338,7 +377,10 @@ TEST_F(LowerTest, ThreadsPlanConvScratchForThatManyTasks) {
       continue;
     }
     const int64_t bytes1 = one.tensors[a.scratch].bytes, bytes2 = two.tensors[b.scratch].bytes;
-    if (a.kind == sqhoi::OpKind::kConv) {
+    if (a.kind == sqhoi::OpKind::kConv && one.convs[a.index].pool_kernel_h != 0) {
+      EXPECT_GT(bytes2, bytes1) << one.facts[a.scratch].name;  // stripe rows + 2 conv slices (exact: kernel tests)
+      ++convs_with_scratch;
+    } else if (a.kind == sqhoi::OpKind::kConv) {
       EXPECT_EQ(bytes2, 2 * kernels::RoundUpScratch(bytes1)) << one.facts[a.scratch].name;
       ++convs_with_scratch;
     } else {
@@ -420,23 +462,22 @@ TEST_F(LowerTest, Int16BackboneTracksTheFloatReferenceBetterThanInt8AndIsBitIden
   const auto wide = SimulateQuantized(p, executor, *source2, 2);
   // conv1 reads the int8 frame with int8 weights, whose rounding dominates there
   // (measured +2.3 dB); deeper tensors accumulate the int8 activation error.
-  for (const char* name : {"backbone.conv1", "backbone.maxpool", "backbone.layer1.0", "backbone.layer2.0",
-                           "backbone.features"}) {
+  for (const char* name : {"backbone.maxpool", "backbone.layer1.0", "backbone.layer2.0", "backbone.features"}) {
     const auto w = wide.find(name), n = narrow.find(name);
     ASSERT_NE(w, wide.end()) << name;
     ASSERT_NE(n, narrow.end()) << name;
     RecordProperty(name, std::to_string(n->second.sqnr_db) + " -> " + std::to_string(w->second.sqnr_db));
-    EXPECT_GT(w->second.sqnr_db, n->second.sqnr_db + (std::string(name) == "backbone.conv1" ||
-                                                      std::string(name) == "backbone.maxpool" ? 1.0 : 3.0)) << name;
+    EXPECT_GT(w->second.sqnr_db, n->second.sqnr_db + (std::string(name) == "backbone.maxpool" ? 1.0 : 3.0)) << name;
   }
   const OpOutputs scalar = ExpectSameBitsOnScalarAndBestVariant(p, *config_);
-  ASSERT_TRUE(scalar.bytes.count("backbone.conv1"));
+  ASSERT_TRUE(scalar.bytes.count("backbone.maxpool"));
 }
 
 // ValidatePlan's 16x8 rules: int16 conv tensors are symmetric, a fused residual
 // has the output's type, max pool keeps its input's type.
 TEST_F(LowerTest, ValidatePlanRejectsMalformed16x8Convs) {
-  const Package good = LowerWith(ObserverKind::kMinMax, true, {}, {}, true);
+  // The max pool unfused: its output is then the int16 input of a conv that no earlier op writes.
+  const Package good = LowerWith(ObserverKind::kMinMax, true, {}, {}, true, 1, false);
   const auto rejects = [](Package p, const char* what) {
     const sqhoi::Status s = sqhoi::ValidatePlan(p.View());
     ASSERT_FALSE(s.ok()) << what;
@@ -455,6 +496,7 @@ TEST_F(LowerTest, ValidatePlanRejectsMalformed16x8Convs) {
   p.convs[with_residual].conv_zero_point = 5;
   rejects(p, "conv_zero_point");
   p = good;
+  ASSERT_FALSE(p.max_pools.empty());
   p.tensors[p.max_pools[0].output].dtype = sqhoi::DType::kInt8;
   p.tensors[p.max_pools[0].output].bytes /= 2;
   rejects(p, "wrong dtype");

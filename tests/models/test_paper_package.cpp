@@ -16,11 +16,14 @@ namespace {
 using namespace sqhoi::testing;
 namespace pkg = sqhoi_models::paper;
 
-TEST(PaperPackage, PlanIsValidAndArenaIncludingRingIsUnderTwoMiB) {
+// The 1 MiB goal: the stem's conv1 result (128x128x64, 1 MiB) is streamed
+// through its max pool in stripes (the fused ConvOp), never whole.
+TEST(PaperPackage, PlanIsValidAndArenaIncludingRingIsAtMostOneMiB) {
   const Status s = ValidatePlan(pkg::plan());
   EXPECT_TRUE(s.ok()) << s.message << " expected " << s.expected << " found " << s.found;
   EXPECT_EQ(pkg::plan().arena_bytes, pkg::kArenaBytes);
-  EXPECT_LT(pkg::kArenaBytes, 2 * 1024 * 1024);
+  EXPECT_LE(pkg::kArenaBytes, 1024 * 1024);
+  EXPECT_EQ(pkg::plan().max_pools.size, 0) << "the stem's max pool runs fused into conv1";
 }
 
 TEST(PaperPackage, OneFrameThenInferGivesFiniteOutputsWithoutHeap) {

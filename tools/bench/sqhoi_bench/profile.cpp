@@ -19,7 +19,7 @@ struct MacArgs {
 
 int64_t Macs(const ConvOp& c, const MacArgs& a) {
   const Shape& w = a.shape(c.weights);  // [C_out, K_h, K_w, C_in]
-  return a.shape(c.output).elements() * w[1] * w[2] * w[3];
+  return ConvResultShape(a.plan, c).elements() * w[1] * w[2] * w[3];  // a fused pool adds none
 }
 int64_t Macs(const LinearOp& l, const MacArgs& a) {
   return a.shape(l.output).elements() * a.shape(l.weights)[1];  // rows*out * in
