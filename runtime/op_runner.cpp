@@ -407,8 +407,9 @@ int64_t ScratchBytes(const LutOp&, const ScratchArgs&) { return 0; }
 
 Shape ConvResultShape(const Plan& p, const ConvOp& c) {
   const Shape &in = p.tensors[c.input].shape, &w = p.tensors[c.weights].shape;
-  return MakeShape(1, (in[0] + 2 * c.pad_top - w[1]) / c.stride_h + 1, (in[1] + 2 * c.pad_left - w[2]) / c.stride_w + 1,
-                   w[0]);
+  const int64_t h = (int64_t{in[0]} + 2 * int64_t{c.pad_top} - w[1]) / c.stride_h + 1;
+  const int64_t wd = (int64_t{in[1]} + 2 * int64_t{c.pad_left} - w[2]) / c.stride_w + 1;
+  return MakeShape(1, static_cast<int32_t>(h), static_cast<int32_t>(wd), w[0]);
 }
 
 int64_t OpScratchBytes(const Plan& p, const Op& op, kernels::KernelVariant v, int32_t tasks) {
