@@ -58,6 +58,19 @@ if(TARGET sqhoi_model_edge_trained)
            --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained_16x8.json --show 0
            --max-mepe-increase-mm 0.5 --max-theta-error 0.2 --max-joint-error-mm 6)
   set_tests_properties(parity_edge_trained_16x8 PROPERTIES LABELS "models;parity" TIMEOUT 600)
+  # The same package on a fresh sample: 576 clips rendered from dataset seed 9, which neither
+  # training (seed 1) nor calibration (seed 7) used (docs/parity.md, "Fresh samples"). Measured:
+  # agreement 569 / 576 / 572 (action / verb / noun), action top-1 +0.35, MEPE +0.04 mm, theta
+  # max error 0.170, joints 1.9 mm mean. Its agreement bound 0.985 (568 of 576) guards against
+  # regressions; issue 14's 99.5% is not met yet. Not under the debug preset (576 clips at -O0).
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+    add_test(NAME parity_edge_trained_16x8_fresh COMMAND sqhoi-parity --model edge_trained_16x8
+             --synth-test 576 --synth-seed 9 --synth-train-per-action 0 --synth-test-per-action 16
+             --json ${CMAKE_CURRENT_BINARY_DIR}/parity_edge_trained_16x8_fresh.json --show 0
+             --max-action-top1-drop 0.5 --min-top1-agreement 0.985 --max-mepe-increase-mm 0.5
+             --max-theta-error 0.2 --max-joint-error-mm 6)
+    set_tests_properties(parity_edge_trained_16x8_fresh PROPERTIES LABELS "models;parity" TIMEOUT 900)
+  endif()
   # The main job end to end on a few frames: overlays, strip and latency plot written.
   set(demo_dir ${CMAKE_CURRENT_BINARY_DIR}/demo_smoke)
   add_test(NAME demo_edge_trained COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:sqhoi-demo> -DDIR=${demo_dir}
