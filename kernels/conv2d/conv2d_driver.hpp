@@ -10,7 +10,8 @@
 //   1. gather each pixel's K = K_h*K_w*C_in window into a contiguous row
 //      (OHWI makes a filter row contiguous in the same order), encoded by
 //      Isa::Encode and padded with the encoded pad pixel;
-//   2. S[p][c] = sum_k row_p[k] * w_c[k] with Isa::Tile4x4;
+//   2. S[p][c] = sum_k row_p[k] * w_c[k] with Isa::Tile4x4 (or Isa::TileAcc,
+//      which stores into the accumulator rows itself);
 //   3. acc = S + bias[c] - Isa::CorrectionFactor(zp_in) * sum_k w_c[k]
 //      (exact: the encoded row differs from x - zp_in by that constant);
 //   4. Isa::Epilogue requantizes, clamps, optionally adds the residual (int8
@@ -63,38 +64,60 @@ void PrepareBlock(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, int32
   }
 }
 
+// n elements of src encoded into dst: the ISA's own copy where its encoding
+// is the identity (Isa::CopyRaw, e.g. Helium's vector copy), else Encode.
+template <class Isa, typename TSrc>
+void EncodeRun(const TSrc* src, typename Isa::Elem* __restrict dst, int32_t n, int32_t zp) {
+  if constexpr (requires { Isa::CopyRaw(dst, src, n); })
+    Isa::CopyRaw(dst, src, n);
+  else
+    for (int32_t i = 0; i < n; ++i) dst[i] = Isa::Encode(src[i], zp);
+}
+
+// The pad pixel (already encoded) into dst.
+template <class Isa>
+void CopyPad(const typename Isa::Elem* pad_pixel, typename Isa::Elem* __restrict dst, int32_t c) {
+  if constexpr (requires { Isa::CopyRaw(dst, pad_pixel, c); })
+    Isa::CopyRaw(dst, pad_pixel, c);
+  else
+    std::memcpy(dst, pad_pixel, sizeof(*dst) * c);
+}
+
 // Writes pixel p's encoded window (K elements) of `input` to dst.
 template <class Isa, typename TSrc>
 void GatherWindow(const ConvJob& j, const TSrc* input, int64_t p, const typename Isa::Elem* pad_pixel,
                   typename Isa::Elem* __restrict dst) {  // a scratch row: never the input or the pad pixel
-  const int32_t ox = static_cast<int32_t>(p % j.out_w);
-  const int64_t t = p / j.out_w;
-  const int32_t oy = static_cast<int32_t>(t % j.out_h);
-  const int64_t b = t / j.out_h;
+  int32_t ox, oy;
+  int64_t b;
+  if (p <= INT32_MAX) {  // 32-bit divisions (a 64-bit one is a library call on 32-bit cores)
+    const uint32_t p32 = static_cast<uint32_t>(p), w = static_cast<uint32_t>(j.out_w);
+    const uint32_t h = static_cast<uint32_t>(j.out_h), t = p32 / w;
+    ox = static_cast<int32_t>(p32 - t * w), oy = static_cast<int32_t>(t % h), b = t / h;
+  } else {
+    const int64_t t = p / j.out_w;
+    ox = static_cast<int32_t>(p % j.out_w), oy = static_cast<int32_t>(t % j.out_h), b = t / j.out_h;
+  }
   const int32_t iy0 = oy * j.stride_h - j.pad_top, ix0 = ox * j.stride_w - j.pad_left;
   const int32_t c = j.in_c, row = j.k_w * c, zp = j.input_zero_point;
   for (int32_t ky = 0; ky < j.k_h; ++ky) {
     typename Isa::Elem* d = dst + int64_t{ky} * row;
     const int32_t iy = iy0 + ky;
     if (iy < 0 || iy >= j.in_h) {
-      for (int32_t kx = 0; kx < j.k_w; ++kx) std::memcpy(d + int64_t{kx} * c, pad_pixel, sizeof(*d) * c);
+      for (int32_t kx = 0; kx < j.k_w; ++kx) CopyPad<Isa>(pad_pixel, d + int64_t{kx} * c, c);
       continue;
     }
     const TSrc* src = input + ((b * j.in_h + iy) * j.in_w) * c;
     if (ix0 >= 0 && ix0 + j.k_w <= j.in_w) {  // whole window row inside: one run
-      const TSrc* s = src + int64_t{ix0} * c;
-      for (int32_t i = 0; i < row; ++i) d[i] = Isa::Encode(s[i], zp);
+      EncodeRun<Isa>(src + int64_t{ix0} * c, d, row, zp);
       continue;
     }
     for (int32_t kx = 0; kx < j.k_w; ++kx) {
       const int32_t ix = ix0 + kx;
       typename Isa::Elem* dk = d + int64_t{kx} * c;
-      if (ix < 0 || ix >= j.in_w) {
-        std::memcpy(dk, pad_pixel, sizeof(*d) * c);
-      } else {
-        const TSrc* s = src + int64_t{ix} * c;
-        for (int32_t i = 0; i < c; ++i) dk[i] = Isa::Encode(s[i], zp);
-      }
+      if (ix < 0 || ix >= j.in_w)
+        CopyPad<Isa>(pad_pixel, dk, c);
+      else
+        EncodeRun<Isa>(src + int64_t{ix} * c, dk, c, zp);
     }
   }
 }
@@ -144,10 +167,14 @@ void RunConv(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end, uint8_t* 
           const int32_t ci = cq + i < cb ? cq + i : cb - 1;
           w[i] = j.filter + int64_t{c0 + ci} * depth;
         }
-        int32_t tile[4][4];
-        Isa::Tile4x4(a, w, depth, tile);
-        for (int r = 0; r < 4; ++r)
-          for (int i = 0; i < 4 && cq + i < lanes; ++i) acc[r * lanes + cq + i] = tile[r][i];
+        if constexpr (requires { Isa::TileAcc(a, w, depth, acc, lanes); }) {
+          Isa::TileAcc(a, w, depth, acc + cq, lanes);  // straight into the rows (cq + 4 <= lanes: lanes is 16k >= cb)
+        } else {
+          int32_t tile[4][4];
+          Isa::Tile4x4(a, w, depth, tile);
+          for (int r = 0; r < 4; ++r)
+            for (int i = 0; i < 4 && cq + i < lanes; ++i) acc[r * lanes + cq + i] = tile[r][i];
+        }
       }
       for (int r = 0; r < nr; ++r) {
         const int64_t offset = (p0 + r) * j.out_c + c0;

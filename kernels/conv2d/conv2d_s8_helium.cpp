@@ -18,6 +18,14 @@ struct HeliumS8 : HeliumEpilogue {
   static int8_t Encode(int8_t x, int32_t /*zp*/) { return x; }
   static int32_t CorrectionFactor(int32_t zp) { return zp; }
 
+  // The window gather's copy (raw int8 elements are their own encoding), 16 at a time.
+  static void CopyRaw(int8_t* __restrict dst, const int8_t* src, int32_t n) {
+    for (int32_t k = 0; k < n; k += 16) {
+      const mve_pred16_t p = vctp8q(static_cast<uint32_t>(n - k));
+      vstrbq_p_s8(dst + k, vldrbq_z_s8(src + k, p), p);
+    }
+  }
+
   // The per-channel sum of weights of the zp correction, 16 at a time
   // (VADDVA.S8; the tail predicated): scalar, it cost as much as a small
   // layer's dot products.
@@ -28,11 +36,11 @@ struct HeliumS8 : HeliumEpilogue {
     return sum;
   }
 
-  // Out of line: its own registers (4 sums, 4 pointers, no spills). Whole
-  // vectors first, then one predicated tail (weights past the depth read as
-  // zero; the rows are zero-padded to the vector by the driver).
-  __attribute__((noinline)) static void Tile2x2(const int8_t* a0, const int8_t* a1, const int8_t* w0, const int8_t* w1,
-                                                int32_t depth, int32_t out[2][2]) {
+  // 4 sums and 4 pointers (no spills). Whole vectors first, then one
+  // predicated tail (weights past the depth read as zero; the rows are
+  // zero-padded to the vector by the driver). o0 / o1: rows of the sums.
+  __attribute__((always_inline)) static void Tile2x2(const int8_t* a0, const int8_t* a1, const int8_t* w0, const int8_t* w1,
+                                                int32_t depth, int32_t* o0, int32_t* o1) {
     int32_t s00 = 0, s01 = 0, s10 = 0, s11 = 0;
     int32_t k = 0;
     for (; k + 16 <= depth; k += 16, a0 += 16, a1 += 16, w0 += 16, w1 += 16) {  // post-increment loads
@@ -52,16 +60,16 @@ struct HeliumS8 : HeliumEpilogue {
       s10 = vmladavaq_s8(s10, x1, v0);
       s11 = vmladavaq_s8(s11, x1, v1);
     }
-    out[0][0] = s00, out[0][1] = s01, out[1][0] = s10, out[1][1] = s11;
+    o0[0] = s00, o0[1] = s01, o1[0] = s10, o1[1] = s11;
   }
 
-  static void Tile4x4(const int8_t* const a[4], const int8_t* const w[4], int32_t depth, int32_t out[4][4]) {
+  // The driver's 4x4 tile (RunConv: Isa::TileAcc) as four 2x2 blocks in one
+  // out-of-line call, the sums stored straight into its accumulator rows.
+  __attribute__((noinline)) static void TileAcc(const int8_t* const a[4], const int8_t* const w[4], int32_t depth,
+                                                int32_t* acc, int32_t lanes) {
     for (int r = 0; r < 4; r += 2)
-      for (int c = 0; c < 4; c += 2) {
-        int32_t t[2][2];
-        Tile2x2(a[r], a[r + 1], w[c], w[c + 1], depth, t);
-        out[r][c] = t[0][0], out[r][c + 1] = t[0][1], out[r + 1][c] = t[1][0], out[r + 1][c + 1] = t[1][1];
-      }
+      for (int c = 0; c < 4; c += 2)
+        Tile2x2(a[r], a[r + 1], w[c], w[c + 1], depth, acc + r * lanes + c, acc + (r + 1) * lanes + c);
   }
 };
 
