@@ -7,6 +7,10 @@ Loss (paper): L1(theta) + L_hand + CE(noun) + CE(verb) + CE(action), L_hand = L1
 translation x10). Adam, linear warm-up then cosine decay. BatchNorm frozen (MODEL.md): its running statistics are
 recalibrated on training frames at the start of every epoch (there are no pretrained statistics to freeze).
 Writes OUT/model.safetensors + config.json through the exporter and OUT/metrics.json (test top-1, MEPE).
+
+Resumable runs (--state DIR): DIR/state.pt holds model, optimizer, step, schedule, the epoch's data order and every
+RNG state; it is written every --state-minutes and when the --max-minutes budget ends (exit status 3, "paused").
+--resume continues from it and gives the same weights, bit for bit, as one uninterrupted run.
 """
 import argparse
 import json
@@ -145,13 +149,48 @@ def parse(argv):
     p.add_argument("--bn-frames", type=int, default=64, help="frames for the per-epoch BN recalibration")
     p.add_argument("--eval-limit", type=int, default=0, help="evaluate on the first N test clips (0: all)")
     p.add_argument("--max-minutes", type=float, default=0,
-                   help="time budget: at steps 50 and 300 the step count shrinks to fit (0: none)")
+                   help="time budget: at steps 50 and 300 the step count shrinks to fit (0: none); with --state "
+                        "the schedule stays fixed and the run pauses instead (state written, exit status 3)")
+    p.add_argument("--state", help="resumable run: write DIR/state.pt (model, optimizer, step, data order, RNG)")
+    p.add_argument("--state-minutes", type=float, default=10.0, help="write the state this often (with --state)")
+    p.add_argument("--resume", action="store_true", help="continue from DIR/state.pt if it exists (with --state)")
     p.add_argument("--train-limit", type=int, default=0, help="use the first N training clips (0: all)")
     return p.parse_args(argv)
 
 
+# Arguments that define the schedule and the data: a resumed run must use the values the state was written with.
+SCHEDULE_ARGS = ("config", "split", "epochs", "max_steps", "batch", "lr", "warmup", "seed", "bn", "bn_frames",
+                 "train_limit")
+PAUSED = 3  # exit status of a run that stopped at its --max-minutes budget with --state
+
+
+def save_state(path, model, opt, gen, loop, history, args):
+    """Atomic: a kill while writing leaves the previous state."""
+    blob = {"args": {k: getattr(args, k) for k in SCHEDULE_ARGS}, "data": args.data,
+            "model": model.state_dict(), "opt": opt.state_dict(), "gen": gen.get_state(),
+            "torch_rng": torch.get_rng_state(), "loop": loop, "history": history}
+    tmp = path + ".tmp"
+    torch.save(blob, tmp)
+    os.replace(tmp, path)
+
+
+def load_state(path, model, opt, gen, args):
+    blob = torch.load(path)
+    for k in SCHEDULE_ARGS:
+        if blob["args"][k] != getattr(args, k):
+            raise SystemExit(f"train: {path} was written with --{k.replace('_', '-')} {blob['args'][k]}, "
+                             f"this run has {getattr(args, k)}")
+    model.load_state_dict(blob["model"])
+    opt.load_state_dict(blob["opt"])
+    gen.set_state(blob["gen"])
+    torch.set_rng_state(blob["torch_rng"])
+    return blob["loop"], blob["history"]
+
+
 def main(argv=None):
     args = parse(argv)
+    if args.resume and not args.state:
+        raise SystemExit("train: --resume needs --state DIR")
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     cfg = load_config(args.config)
@@ -171,14 +210,33 @@ def main(argv=None):
     total = args.max_steps or int(math.ceil(args.epochs * steps_per_epoch))
     print(f"train: {total} steps ({total / steps_per_epoch:.2f} epochs of {steps_per_epoch}), batch {args.batch}, "
           f"lr {args.lr}, {args.threads} thread(s)", flush=True)
-    step, start, history = 0, time.time(), []
-    while step < total:
-        if args.bn == "frozen":
-            recalibrate(model, train, args.bn_frames, gen)
-        order = torch.randperm(len(train), generator=gen)
-        for i in range(steps_per_epoch):
-            if step >= total:
-                break
+    # loop: where the schedule stands; `order` is the current epoch's data order, `pos` its next batch.
+    command = " ".join(["models/sqhoi/train.py"] + (argv if argv is not None else sys.argv[1:]))
+    loop = {"step": 0, "total": total, "pos": 0, "order": None, "train_seconds": 0.0, "commands": []}
+    history = []
+    state_path = os.path.join(args.state, "state.pt") if args.state else None
+    if state_path:
+        os.makedirs(args.state, exist_ok=True)
+        if args.resume and os.path.exists(state_path):
+            loop, history = load_state(state_path, model, opt, gen, args)
+            print(f"train: resumed from {state_path} at step {loop['step']}/{loop['total']}", flush=True)
+    loop["commands"].append(command)
+    total, step0, done0 = loop["total"], loop["step"], loop["train_seconds"]
+    start, cpu0 = time.time(), time.process_time()
+    last_save, paused = start, False
+
+    def save(step):
+        save_state(state_path, model, opt, gen, loop, history, args)
+        print(f"train: state at step {step}/{total} written to {state_path}", flush=True)
+
+    while loop["step"] < total and not paused:
+        if loop["pos"] == 0:  # a new epoch
+            if args.bn == "frozen":
+                recalibrate(model, train, args.bn_frames, gen)
+            loop["order"] = torch.randperm(len(train), generator=gen)
+        order = loop["order"]
+        while loop["step"] < total:
+            i, step = loop["pos"], loop["step"]
             b = train.batch(order[i * args.batch:(i + 1) * args.batch])
             for g in opt.param_groups:
                 g["lr"] = lr_at(step, total, args.lr, args.warmup)
@@ -191,29 +249,50 @@ def main(argv=None):
             loss.backward()
             torch.nn.utils.clip_grad_norm_(model.parameters(), 5.0)
             opt.step()
-            step += 1
+            step = loop["step"] = step + 1
+            loop["pos"] = i + 1 if i + 1 < steps_per_epoch else 0  # 0: the next step starts an epoch
             history.append(parts)
-            if args.max_minutes and step in (50, 300):  # shrink the schedule to the measured speed
-                fit = step + int((args.max_minutes * 60 - (time.time() - start)) / ((time.time() - start) / step))
+            el = time.time() - start
+            loop["train_seconds"] = done0 + el
+            if args.max_minutes and not state_path and step in (50, 300):  # shrink to the measured speed
+                fit = step + int((args.max_minutes * 60 - el) / (el / step))
                 if fit < total:
                     print(f"train: {total} steps do not fit in {args.max_minutes} min; schedule shortened to {fit}",
                           flush=True)
-                    total = max(step, fit)
+                    total = loop["total"] = max(step, fit)
             if step % args.log_every == 0 or step == total:
-                el = time.time() - start
-                avg = {k: sum(h[k] for h in history[-args.log_every:]) / len(history[-args.log_every:]) for k in parts}
+                recent = history[-args.log_every:]
+                avg = {k: sum(h[k] for h in recent) / len(recent) for k in parts}
+                rate, cpu = el / (step - step0), (time.process_time() - cpu0) / (step - step0)
                 print(f"step {step}/{total} epoch {step / steps_per_epoch:.2f} loss {avg['total']:.3f} "
                       f"(sq {avg['sq']:.3f} hand {avg['hand']:.3f} noun {avg['noun']:.3f} verb {avg['verb']:.3f} "
-                      f"action {avg['action']:.3f}) {el / step:.2f} s/step, eta {(total - step) * el / step / 60:.1f} min",
-                      flush=True)
-    train_time = time.time() - start
+                      f"action {avg['action']:.3f}) {rate:.2f} s/step (cpu {cpu:.2f}), "
+                      f"eta {(total - step) * rate / 60:.1f} min", flush=True)
+            if state_path:
+                paused = bool(args.max_minutes) and el >= args.max_minutes * 60 and step < total
+                if paused or time.time() - last_save >= args.state_minutes * 60:
+                    save(step)
+                    last_save = time.time()
+                if paused:
+                    break
+            if loop["pos"] == 0:  # end of the epoch
+                break
+    step = loop["step"]
+    if paused:
+        print(f"train: paused at step {step}/{total} after {args.max_minutes} min; continue with --resume", flush=True)
+        return None, history
+    if state_path and step > step0:
+        save(step)  # the finished schedule: a later --resume only evaluates and exports
+    train_time = loop["train_seconds"]
     model.eval()
     metrics = evaluate(model, test, args.batch)
     metrics.update({"split": args.split, "steps": step, "epochs": step / steps_per_epoch, "train_clips": len(train),
                     "train_seconds": round(train_time, 1), "seconds_per_step": round(train_time / max(step, 1), 3),
                     "first_loss": history[0]["total"] if history else None,
                     "last_loss": sum(h["total"] for h in history[-20:]) / max(1, len(history[-20:])),
-                    "command": " ".join(["models/sqhoi/train.py"] + (argv if argv is not None else sys.argv[1:]))})
+                    "command": command})
+    if len(loop["commands"]) > 1:
+        metrics["sessions"] = loop["commands"]
     print("test: " + json.dumps(metrics), flush=True)
     if args.out:
         write_checkpoint(model, args.out, args.config)
@@ -224,4 +303,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(PAUSED if main()[0] is None else 0)

@@ -15,4 +15,10 @@ if(sqhoi_synth_no_torch EQUAL 0)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python.train_smoke PROPERTIES LABELS "python;synth" TIMEOUT 300
                        ENVIRONMENT "SQHOI_SYNTH=$<TARGET_FILE:sqhoi-synth>;SQHOI_TMP=${CMAKE_CURRENT_BINARY_DIR}")
+  # Resumable training: one-step sessions with --state/--resume give the uninterrupted run's weights, bit for bit.
+  add_test(NAME python.train_resume
+           COMMAND ${SQHOI_PYTHON} -m unittest -v test_train_resume
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(python.train_resume PROPERTIES LABELS "python;synth" TIMEOUT 300
+                       ENVIRONMENT "SQHOI_SYNTH=$<TARGET_FILE:sqhoi-synth>;SQHOI_TMP=${CMAKE_CURRENT_BINARY_DIR}")
 endif()
