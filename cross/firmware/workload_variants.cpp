@@ -169,19 +169,40 @@ void Report(const Tally& t) {
 
 // ---- conv2d (and the 1x1 / fully connected path) ---------------------------
 
+// kSmall: kernels 1..3, strides 1..2, "same" padding or none; kOneByOne:
+// 1x1 stride 1 (and FullyConnected); kWide: kernels 1..7 (the 7x7 stem),
+// strides 1..3 and pads 0..3 per side, larger images (windows wholly in the
+// padding, odd pixel counts, border runs of every length).
+enum class ConvGeometry { kSmall, kOneByOne, kWide };
+
 template <typename TIn, typename TOut>
-void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, KernelVariant simd, Totals& totals) {
+void ConvCases(const char* name, int32_t count, ConvGeometry geometry, Rng& rng, KernelVariant simd, Totals& totals) {
   Tally t{name};
   constexpr bool kIn16 = sizeof(TIn) == 2, kOut16 = sizeof(TOut) == 2;
+  const bool one_by_one = geometry == ConvGeometry::kOneByOne, wide = geometry == ConvGeometry::kWide;
   for (int32_t i = 0; i < count; ++i) {
-    const int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
-    const int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2);
-    const int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
-    const int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
-    const int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7), n = rng.Uniform(1, 2);
+    int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
+    int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2), stride_w = stride;
+    int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
+    int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
+    int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7);
+    const int32_t n = rng.Uniform(1, 2);
     ref::Padding pad;
-    if (!one_by_one && rng.Uniform(0, 1)) pad = {kh / 2, kw / 2, kh / 2, kw / 2};
-    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride + 1;
+    if (wide) {
+      kh = rng.Uniform(1, 7), kw = rng.Uniform(0, 2) == 0 ? kh : rng.Uniform(1, 7);
+      stride = rng.Uniform(1, 3), stride_w = rng.Uniform(0, 2) == 0 ? stride : rng.Uniform(1, 3);
+      pad = {rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3)};
+      h = rng.Uniform(1, 16), w = rng.Uniform(1, 16);
+      cin = rng.Uniform(0, 1) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 40);
+      cout = rng.Uniform(1, 40);
+    } else if (!one_by_one && rng.Uniform(0, 1)) {
+      pad = {kh / 2, kw / 2, kh / 2, kw / 2};
+    }
+    if (wide && (h + pad.top + pad.bottom < kh || w + pad.left + pad.right < kw)) {
+      --i;
+      continue;
+    }
+    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride_w + 1;
     const int64_t depth = int64_t{kh} * kw * cin;
     if (oh < 1 || ow < 1 || int64_t{n} * h * w * cin > kMaxElems || cout * depth > kMaxElems ||
         int64_t{n} * oh * ow * cout > kMaxElems) {
@@ -208,7 +229,7 @@ void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, Kerne
     const bool residual = !one_by_one && rng.Uniform(0, 2) == 0;
     ref::Conv2dResidualT<TOut> res;
     ref::Conv2dParams params;
-    params.stride_h = params.stride_w = stride;
+    params.stride_h = stride, params.stride_w = stride_w;
     params.padding = pad;
     params.activation = RandomActivation<TOut>(rng, zp_out);
     if (residual) {
@@ -415,14 +436,15 @@ WorkloadResult RunWorkload() {
 #if defined(__ARM_FEATURE_MVE)
   FixedPointCases(rng, totals);
 #endif
-  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, false, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, false, rng, simd, totals);
-  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, true, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, true, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, ConvGeometry::kOneByOne, rng, simd,
+                              totals);
+  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, ConvGeometry::kOneByOne, rng, simd, totals);
   MatMulCases<int8_t, int8_t>("matmul ABt / AB s8 x s8 -> s8", 80, rng, simd, totals);
   MatMulCases<int8_t, int16_t>("matmul ABt / AB s8 x s8 -> s16", 40, rng, simd, totals);
   MatMulCases<uint8_t, int8_t>("matmul ABt / AB u8 x s8 -> s8", 60, rng, simd, totals);
@@ -434,6 +456,10 @@ WorkloadResult RunWorkload() {
   AddCases<int8_t, int16_t>("add mixed s8 + s8 -> s16", 40, rng, simd, totals);
   MaxPoolCases<int8_t>("max pool s8", 80, rng, simd, totals);
   MaxPoolCases<int16_t>("max pool s16", 60, rng, simd, totals);
+  // Appended (the cases above keep their random streams): kernels to 7x7, strides to 3, pads to 3.
+  ConvCases<int8_t, int8_t>("conv2d wide geometry s8->s8", 200, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d wide geometry s8->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d wide geometry s16->s16", 60, ConvGeometry::kWide, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif
