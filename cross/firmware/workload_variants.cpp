@@ -94,6 +94,8 @@ alignas(64) int8_t g_weights[kMaxElems];
 alignas(64) int32_t g_bias[512];
 alignas(64) int8_t g_pad_values[512];
 Requantizer g_requant[512];
+int32_t g_bias_wide[4096];  // LayerNorm's per-channel arrays (up to its 4096 channels)
+Requantizer g_requant_wide[4096];
 alignas(64) int16_t g_out_scalar[kMaxElems];
 alignas(64) int16_t g_out_simd[kMaxElems];
 alignas(64) uint8_t g_scratch[256 * 1024];
@@ -372,6 +374,67 @@ void MaxPoolCases(const char* name, int32_t count, Rng& rng, KernelVariant simd,
   Report(t);
 }
 
+// ---- LayerNorm --------------------------------------------------------------
+
+// Rows of every width class (1.., off the vector widths, the 4096 limit),
+// inputs at the extremes, constant rows and single outliers (|n| at its
+// bound sqrt(d - 1)), per-channel scales of either sign (INT32_MIN too) with
+// left and right shifts, biases at the int32 ends and on rounding ties,
+// eps 0 to 2^62, and rows whose V is 4^k exactly (1/sqrt(V) a power of two:
+// exact ties of the normalization's 64-bit rounding, at e = 31, 32, 33, on
+// small n scaled up so that its last bit reaches the output).
+template <typename TIn, typename TOut>
+void LayerNormCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr int32_t kWidths[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 64, 100, 512, 4096};
+  constexpr int32_t lo = sizeof(TIn) == 1 ? -128 : -32768, hi = sizeof(TIn) == 1 ? 127 : 32767;
+  int32_t* bias = g_bias_wide;
+  for (int32_t i = 0; i < count; ++i) {
+    const int32_t mode = rng.Uniform(0, 9);
+    const bool ties = mode >= 4 && mode <= 6;
+    const int32_t rows = ties ? 1 : rng.Uniform(1, 3), d = kWidths[rng.Uniform(0, i % 8 == 0 ? 16 : 15)];
+    TIn* in = reinterpret_cast<TIn*>(g_input);
+    for (int32_t k = 0; k < rows * d; ++k)
+      in[k] = static_cast<TIn>(mode == 0 || ties ? rng.Uniform(-3, 3) : rng.Edgy(lo, hi));
+    if (mode == 1) for (int32_t k = 0; k < rows * d; ++k) in[k] = in[0];  // constant rows: V = eps
+    if (mode == 2 || mode == 3)  // one outlier per row
+      for (int32_t k = 0; k < rows * d; ++k) in[k] = static_cast<TIn>((k % d == 0) == (mode == 2) ? hi : lo);
+    for (int32_t c = 0; c < d; ++c) {
+      const int32_t magnitude = rng.Uniform(1 << 30, INT32_MAX);
+      const int32_t shift = ties ? rng.Uniform(8, 20)  // n is small there: its last bit reaches the output
+                            : rng.Uniform(0, 9) == 0 ? rng.Uniform(1, 30)
+                                                     : rng.Uniform(-31, -10);
+      g_requant_wide[c] = {rng.Uniform(0, 1) ? magnitude : -magnitude, shift};
+      if (rng.Uniform(0, 19) == 0) g_requant_wide[c].multiplier = INT32_MIN;
+      const int32_t b = rng.Uniform(0, 9);
+      bias[c] = b == 0 ? INT32_MAX - rng.Uniform(0, 300)
+                : b == 1 ? INT32_MIN + rng.Uniform(0, 300)
+                : b == 2 ? rng.Uniform(-1000, 1000) * 256 + 128  // ties of the final rounding by 2^8
+                         : rng.Uniform(-(1 << 24), 1 << 24);
+    }
+    ref::LayerNormParams p;
+    p.channels = d;
+    const int32_t e = rng.Uniform(0, 3);
+    p.eps_term = e == 0 ? 0
+                 : e == 1 ? static_cast<int64_t>((uint64_t{rng.Next()} << 32 | rng.Next()) >> rng.Uniform(1, 63))
+                 : e == 2 ? int64_t{1} << 62
+                          : rng.Uniform(0, 100);
+    if (ties) {  // V = d * sum_sq - sum^2 + eps = 4^k
+      int64_t sum = 0, sum_sq = 0;
+      for (int32_t c = 0; c < d; ++c) sum += in[c], sum_sq += int64_t{in[c]} * in[c];
+      p.eps_term = (int64_t{1} << (2 * rng.Uniform(26, 28))) - (int64_t{d} * sum_sq - sum * sum);
+      if (p.eps_term < 0) p.eps_term = 0;
+    }
+    p.channel_scale = g_requant_wide;
+    p.channel_bias = bias;
+    const ref::LayerNormDims dims{rows, d};
+    Compare<TOut>(t, totals, simd, int64_t{rows} * d, [&](const kernels::KernelContext& ctx, TOut* out) {
+      return kernels::LayerNorm(ctx, p, dims, in, out);
+    });
+  }
+  Report(t);
+}
+
 // ---- fixed-point primitives -------------------------------------------------
 
 #if defined(__ARM_FEATURE_MVE)
@@ -460,6 +523,10 @@ WorkloadResult RunWorkload() {
   ConvCases<int8_t, int8_t>("conv2d wide geometry s8->s8", 200, ConvGeometry::kWide, rng, simd, totals);
   ConvCases<int8_t, int16_t>("conv2d wide geometry s8->s16", 60, ConvGeometry::kWide, rng, simd, totals);
   ConvCases<int16_t, int16_t>("conv2d wide geometry s16->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  LayerNormCases<int8_t, int8_t>("layernorm s8->s8", 160, rng, simd, totals);
+  LayerNormCases<int16_t, int8_t>("layernorm s16->s8", 80, rng, simd, totals);
+  LayerNormCases<int8_t, int16_t>("layernorm s8->s16", 80, rng, simd, totals);
+  LayerNormCases<int16_t, int16_t>("layernorm s16->s16", 160, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif

@@ -15,9 +15,11 @@ static_assert(sizeof(Requantizer) == 2 * sizeof(int32_t), "LayerNormJob reads Re
 constexpr KernelVariant kSimd = KernelVariant::kAvx512Vnni;  // this build's SIMD LayerNorm
 #elif defined(SQHOI_NEON_KERNELS)
 constexpr KernelVariant kSimd = KernelVariant::kNeonDot;
+#elif defined(SQHOI_HELIUM_KERNELS)
+constexpr KernelVariant kSimd = KernelVariant::kHelium;
 #endif
 
-#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS) || defined(SQHOI_HELIUM_KERNELS)
 // Generic code: the SIMD file calls ref::InvSqrt only through this pointer.
 void InvSqrtForSimd(int64_t v, int32_t* multiplier, int32_t* shift) {
   const ref::InvSqrtResult r = ref::InvSqrt(v);
@@ -30,7 +32,7 @@ template <typename In, typename Out>
 Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNormDims& dims, const In* input,
                          Out* output) {
   SQHOI_RETURN_IF_ERROR(ref::ValidateLayerNorm(params, dims, input, output));
-#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS) || defined(SQHOI_HELIUM_KERNELS)
   if (ActiveKernelVariant() == kSimd) {
     simd::LayerNormJob j;
     j.input = input, j.input_int16 = std::is_same_v<In, int16_t>;
@@ -42,8 +44,10 @@ Status LayerNormDispatch(const ref::LayerNormParams& params, const ref::LayerNor
     NoteRan(kSimd);
 #if defined(SQHOI_X86_KERNELS)
     simd::LayerNormAvx512(j);
-#else
+#elif defined(SQHOI_NEON_KERNELS)
     simd::LayerNormNeon(j);
+#else
+    simd::LayerNormHelium(j);
 #endif
     return Status::Ok();
   }

@@ -22,6 +22,7 @@ struct LayerNormJob {
 
 // Computes exactly ref::LayerNorm on a validated job.
 void LayerNormAvx512(const LayerNormJob& job);
-void LayerNormNeon(const LayerNormJob& job);  // layernorm_neon.cpp, the same contract
+void LayerNormNeon(const LayerNormJob& job);    // layernorm_neon.cpp, the same contract
+void LayerNormHelium(const LayerNormJob& job);  // layernorm_helium.cpp (Cortex-M55 MVE), the same contract
 
 }  // namespace sqhoi::simd
