@@ -50,7 +50,7 @@ int main() { return 0; }" SQHOI_HAVE_MVE)
   if(SQHOI_HAVE_MVE)
     target_sources(sqhoi_kernels PRIVATE conv2d/conv2d_s8_helium.cpp conv2d/conv2d_s16_helium.cpp
       matmul/matmul_helium.cpp elementwise/add_s8_helium.cpp pool/pool_helium.cpp
-      layernorm/layernorm_helium.cpp)
+      layernorm/layernorm_helium.cpp softmax/softmax_helium.cpp)
     target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_HELIUM_KERNELS=1)
   endif()
 endif()

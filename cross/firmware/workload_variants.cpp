@@ -14,6 +14,7 @@
 #include "cross/board/board.h"
 #include "cross/firmware/pipeline.hpp"
 #include "cross/firmware/workload.hpp"
+#include "kernels/fixedpoint/fixed_point_math.hpp"
 #include "kernels/kernels.hpp"
 #if defined(__ARM_FEATURE_MVE)
 #include "kernels/fixedpoint/fixedpoint_helium.hpp"
@@ -96,6 +97,7 @@ alignas(64) int8_t g_pad_values[512];
 Requantizer g_requant[512];
 int32_t g_bias_wide[4096];  // LayerNorm's per-channel arrays (up to its 4096 channels)
 Requantizer g_requant_wide[4096];
+uint8_t g_key_present[512];  // softmax's per-key mask bytes
 alignas(64) int16_t g_out_scalar[kMaxElems];
 alignas(64) int16_t g_out_simd[kMaxElems];
 alignas(64) uint8_t g_scratch[256 * 1024];
@@ -435,6 +437,97 @@ void LayerNormCases(const char* name, int32_t count, Rng& rng, KernelVariant sim
   Report(t);
 }
 
+// ---- softmax -----------------------------------------------------------------
+
+// Rows of 1.. keys (off the 4-lane step, past 256), inputs at the extremes
+// and constant rows, every mask rule (valid keys, block window, key bytes,
+// rows that see nothing), logit scales from tiny to saturating (diffs far
+// below -32 logits: exp 0) and tie-prone ones (multiplier 2^30 with shifts
+// 0, -1, -2: exact ties of the 64-bit rounding of diff * multiplier), each
+// output type.
+template <typename TIn, typename TOut>
+void SoftmaxCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr int32_t kKeys[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 64, 100, 257, 300};
+  constexpr int32_t lo = sizeof(TIn) == 1 ? -128 : -32768, hi = sizeof(TIn) == 1 ? 127 : 32767;
+  for (int32_t i = 0; i < count; ++i) {
+    const ref::SoftmaxDims dims{rng.Uniform(1, 2), rng.Uniform(1, 6), kKeys[rng.Uniform(0, 15)]};
+    const int64_t n = int64_t{dims.batches} * dims.queries * dims.keys;
+    TIn* in = reinterpret_cast<TIn*>(g_input);
+    const int32_t spread = rng.Uniform(0, 3);  // narrow rows keep several keys near the max
+    for (int64_t k = 0; k < n; ++k)
+      in[k] = static_cast<TIn>(spread == 0 ? rng.Uniform(-4, 4) : rng.Edgy(lo, hi));
+    if (rng.Uniform(0, 9) == 0)
+      for (int64_t k = 0; k < n; ++k) in[k] = in[0];
+    ref::SoftmaxMask mask;
+    if (rng.Uniform(0, 2) == 0) mask.valid_keys = rng.Uniform(0, dims.keys + 2);
+    if (rng.Uniform(0, 3) == 0) mask.window = rng.Uniform(0, dims.keys / dims.queries);
+    if (rng.Uniform(0, 2) == 0) {
+      for (int32_t k = 0; k < dims.keys; ++k) g_key_present[k] = static_cast<uint8_t>(rng.Uniform(0, 3) == 0 ? 0 : rng.Uniform(1, 255));
+      mask.key_present = g_key_present;
+    }
+    ref::SoftmaxParams params;
+    switch (rng.Uniform(0, 3)) {
+      case 0: params.logit_scale = {int32_t{1} << 30, -rng.Uniform(0, 2)}; break;  // ties
+      case 1: params.logit_scale = {rng.Uniform(1, INT32_MAX), rng.Uniform(-31, 30)}; break;
+      case 2: params.logit_scale = {rng.Edgy(1, INT32_MAX), rng.Edgy(-31, 30)}; break;
+      default: {  // a realistic beta * s_in * 2^26
+        const float scale = (sizeof(TIn) == 1 ? 8.0f / 127.0f : 8.0f / 32767.0f) * 67108864.0f;
+        params.logit_scale = QuantizeMultiplier(scale * (0.25f + static_cast<float>(rng.Uniform(0, 1000)) / 250.0f));
+      }
+    }
+    Compare<TOut>(t, totals, simd, n, [&](const kernels::KernelContext& ctx, TOut* out) {
+      return kernels::Softmax(ctx, params, mask, dims, in, out);
+    });
+  }
+  Report(t);
+}
+
+// The softmax exp (kernels::SoftmaxExpOfDiffForTest) against ref's ExpOfDiff
+// on every shift: exact ties of RoundingDivideByPOT64(diff * m, 31 - shift)
+// of both signs' rule (diff = -odd * 2^j with m = 1 or 2^30), diffs from 0
+// to INT32_MIN (results below -32 logits are 0), random multipliers. The
+// softmax outputs alone could not show a tie: one Q5.26 step of the exp's
+// argument is below their resolution.
+void SoftmaxExpCases(Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{"softmax exp of diff (x4 lanes, ties and boundaries)"};
+  constexpr int32_t kEdges[] = {0, -1, -2, -3, -65535, -65536, INT32_MIN + 1, INT32_MIN};
+  (void)kernels::SetKernelVariant(simd);
+  for (int32_t shift = -31; shift <= 30; ++shift)
+    for (int32_t i = 0; i < 16; ++i) {
+      const int32_t e = 31 - shift;
+      const int32_t r = rng.Uniform(0, 3);
+      Requantizer scale{r == 0 ? (e > 31 ? int32_t{1} << 30 : 1) : rng.Edgy(1, INT32_MAX), shift};
+      int64_t diff[8];
+      for (int32_t l = 0; l < 8; ++l) {
+        const int32_t j = e > 31 ? e - 31 : e - 1;  // diff * m = odd * 2^(e-1): a tie
+        const int64_t tie = -((2 * int64_t{rng.Uniform(0, 3)} + 1) << j);
+        const int32_t k = rng.Uniform(0, 2);
+        diff[l] = k == 0 && r == 0 && tie >= INT32_MIN ? tie
+                  : k == 1                             ? kEdges[rng.Uniform(0, 7)]
+                                                       : -int64_t{rng.Uniform(0, INT32_MAX)} >> rng.Uniform(0, 30);
+      }
+      int32_t want[8], got[8];
+      for (int32_t l = 0; l < 8; ++l) {
+        const int64_t scaled = ref::RoundingDivideByPOT64(diff[l] * scale.multiplier, e);
+        want[l] = scaled < INT32_MIN ? 0 : ref::ExpOnNegativeValues(static_cast<int32_t>(scaled));
+      }
+      ++t.cases, ++totals.cases;
+      const bool ran = kernels::SoftmaxExpOfDiffForTest(diff, 8, scale, got);
+      t.ran += ran ? 1 : 0;
+      totals.hash_scalar = Fnv1a(reinterpret_cast<const int8_t*>(want), sizeof want, totals.hash_scalar);
+      if (ran) totals.hash_simd = Fnv1a(reinterpret_cast<const int8_t*>(got), sizeof got, totals.hash_simd);
+      if (!ran || std::memcmp(want, got, sizeof want) != 0) {
+        ++t.differ;
+        if (totals.status.ok())
+          totals.status = Status::Error(StatusCode::kFailedPrecondition, "the SIMD softmax exp differs from ref's",
+                                        t.cases, shift);
+      }
+    }
+  kernels::ResetKernelVariant();
+  Report(t);
+}
+
 // ---- fixed-point primitives -------------------------------------------------
 
 #if defined(__ARM_FEATURE_MVE)
@@ -527,6 +620,11 @@ WorkloadResult RunWorkload() {
   LayerNormCases<int16_t, int8_t>("layernorm s16->s8", 80, rng, simd, totals);
   LayerNormCases<int8_t, int16_t>("layernorm s8->s16", 80, rng, simd, totals);
   LayerNormCases<int16_t, int16_t>("layernorm s16->s16", 160, rng, simd, totals);
+  SoftmaxExpCases(rng, simd, totals);
+  SoftmaxCases<int8_t, uint8_t>("softmax s8->u8", 160, rng, simd, totals);
+  SoftmaxCases<int8_t, int16_t>("softmax s8->s16", 120, rng, simd, totals);
+  SoftmaxCases<int16_t, uint8_t>("softmax s16->u8", 120, rng, simd, totals);
+  SoftmaxCases<int16_t, int16_t>("softmax s16->s16", 160, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif

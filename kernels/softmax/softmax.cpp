@@ -36,6 +36,21 @@ Status SoftmaxDispatch(const KernelContext& context, const ref::SoftmaxParams& p
 #endif
     return Status::Ok();
   }
+#elif defined(SQHOI_HELIUM_KERNELS)
+  (void)context;  // no scratch: the Helium softmax recomputes its exps
+  if constexpr (sizeof(In) <= 2) {  // int8 / int16 scores (the model's); int32 ones run the reference
+    if (ActiveKernelVariant() == KernelVariant::kHelium) {
+      simd::SoftmaxJob j;
+      j.input = input, j.input_type = simd::ElementTypeOf<In>();
+      j.output = output, j.output_type = simd::ElementTypeOf<Out>();
+      j.batches = dims.batches, j.queries = dims.queries, j.keys = dims.keys;
+      j.multiplier = params.logit_scale.multiplier, j.shift = params.logit_scale.shift;
+      j.key_present = mask.key_present, j.valid_keys = mask.valid_keys, j.window = mask.window;
+      NoteRan(KernelVariant::kHelium);
+      simd::SoftmaxHelium(j);
+      return Status::Ok();
+    }
+  }
 #else
   (void)context;
 #endif
@@ -59,6 +74,13 @@ bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantiz
 #else
     simd::SoftmaxExpOfDiffNeon(diff, count, logit_scale.multiplier, logit_scale.shift, out);
 #endif
+    return true;
+  }
+#elif defined(SQHOI_HELIUM_KERNELS)
+  bool int32_diffs = true;  // the Helium softmax's own range (int8 / int16 rows)
+  for (int32_t i = 0; i < count; ++i) int32_diffs = int32_diffs && diff[i] >= INT32_MIN;
+  if (ActiveKernelVariant() == KernelVariant::kHelium && int32_diffs) {
+    simd::SoftmaxExpOfDiffHelium(diff, count, logit_scale.multiplier, logit_scale.shift, out);
     return true;
   }
 #endif

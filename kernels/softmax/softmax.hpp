@@ -25,7 +25,8 @@ SQHOI_SOFTMAX_TYPES(SQHOI_SOFTMAX_DECLARE)
 
 // Test hook for the softmax variants: the exp of each logit difference
 // (diff <= 0, |diff| <= 2^32) exactly as the active variant computes it;
-// false (nothing written) if the active variant has no SIMD softmax.
+// false (nothing written) if the active variant has no SIMD softmax (on
+// Helium also for a diff below INT32_MIN: its softmax takes int8 / int16 rows).
 bool SoftmaxExpOfDiffForTest(const int64_t* diff, int32_t count, const Requantizer& logit_scale, int32_t* out);
 
 }  // namespace sqhoi::kernels

@@ -39,4 +39,10 @@ void SoftmaxExpOfDiffAvx512(const int64_t* diff, int32_t count, int32_t multipli
 void SoftmaxNeon(const SoftmaxJob& job, uint8_t* scratch);
 void SoftmaxExpOfDiffNeon(const int64_t* diff, int32_t count, int32_t multiplier, int32_t shift, int32_t* out);
 
+// Cortex-M55 Helium (softmax_helium.cpp): the same contract for int8 / int16
+// inputs, any keys, no scratch; its exp hook for diffs in [INT32_MIN, 0]
+// (the only ones int8 / int16 rows have).
+void SoftmaxHelium(const SoftmaxJob& job);
+void SoftmaxExpOfDiffHelium(const int64_t* diff, int32_t count, int32_t multiplier, int32_t shift, int32_t* out);
+
 }  // namespace sqhoi::simd
