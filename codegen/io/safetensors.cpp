@@ -26,9 +26,26 @@ int64_t DTypeSize(StDType t) { return t == StDType::kU8 ? 1 : 4; }
 struct Entry {
   std::string name;
   StDType dtype;
+  bool f16;  // stored as F16, loaded as F32 (dtype kF32)
   std::vector<int64_t> shape;
   uint64_t begin, end;
 };
+
+// IEEE binary16 -> float; exact (every half value is a float).
+float HalfToFloat(uint16_t h) {
+  const uint32_t sign = static_cast<uint32_t>(h & 0x8000u) << 16;
+  const uint32_t exponent = (h >> 10) & 0x1fu, mantissa = h & 0x3ffu;
+  uint32_t bits;
+  if (exponent == 0) {  // zero or subnormal: mantissa * 2^-24
+    const float magnitude = std::ldexp(static_cast<float>(mantissa), -24);
+    return sign ? -magnitude : magnitude;
+  }
+  if (exponent == 31) bits = sign | 0x7f800000u | (mantissa << 13);  // inf, NaN
+  else bits = sign | ((exponent + 112) << 23) | (mantissa << 13);    // rebias 15 -> 127
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
 
 class HeaderReader {
  public:
@@ -45,14 +62,15 @@ class HeaderReader {
         Fail(name, "unexpected header field '" + it.key() + "'");
     for (const char* field : {"dtype", "shape", "data_offsets"})
       if (!v.contains(field)) Fail(name, std::string("missing header field '") + field + "'");
-    Entry e{name, StDType::kF32, {}, 0, 0};
+    Entry e{name, StDType::kF32, false, {}, 0, 0};
     const json& dtype = v["dtype"];
     if (!dtype.is_string()) Fail(name, "dtype is not a string");
     const std::string d = dtype.get<std::string>();
     if (d == "F32") e.dtype = StDType::kF32;
+    else if (d == "F16") e.f16 = true;
     else if (d == "U8") e.dtype = StDType::kU8;
     else if (d == "I32") e.dtype = StDType::kI32;
-    else Fail(name, "unsupported dtype '" + d + "' (expected F32, U8 or I32)");
+    else Fail(name, "unsupported dtype '" + d + "' (expected F32, F16, U8 or I32)");
     const json& shape = v["shape"];
     if (!shape.is_array()) Fail(name, "shape is not an array");
     uint64_t elements = 1;
@@ -74,7 +92,7 @@ class HeaderReader {
     if (e.end > data_bytes)
       Fail(name, "data_offsets " + JsonPreview(offsets) + " out of bounds: data section has " +
                      std::to_string(data_bytes) + " bytes");
-    const uint64_t expected = elements * static_cast<uint64_t>(DTypeSize(e.dtype));
+    const uint64_t expected = elements * static_cast<uint64_t>(e.f16 ? 2 : DTypeSize(e.dtype));
     if (expected != e.end - e.begin)
       Fail(name, "shape " + JsonPreview(shape) + " x " + d + " is " + std::to_string(expected) +
                      " bytes but data_offsets span " + std::to_string(e.end - e.begin));
@@ -200,7 +218,11 @@ Safetensors ParseSafetensors(const std::vector<uint8_t>& file, const std::string
     switch (e.dtype) {
       case StDType::kF32:
         t.f32.resize(n);
-        if (n) std::memcpy(t.f32.data(), src, n * 4);
+        if (e.f16) {
+          for (size_t i = 0; i < n; ++i) t.f32[i] = HalfToFloat(static_cast<uint16_t>(src[2 * i] | src[2 * i + 1] << 8));
+        } else if (n) {
+          std::memcpy(t.f32.data(), src, n * 4);
+        }
         for (size_t i = 0; i < n; ++i)
           if (!std::isfinite(t.f32[i]))
             reader.Fail(e.name, "non-finite value " + std::to_string(t.f32[i]) + " at element " + std::to_string(i));

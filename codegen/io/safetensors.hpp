@@ -1,7 +1,8 @@
 // Safetensors reader and writer (checkpoints and golden fixtures). The reader
 // is strict: header length vs file size, JSON syntax, duplicate names, entry
-// fields, dtype F32/U8/I32, shape x dtype size == byte range, offsets in
-// bounds, non-overlapping and covering the buffer, finite F32 values.
+// fields, dtype F32/F16/U8/I32, shape x dtype size == byte range, offsets in
+// bounds, non-overlapping and covering the buffer, finite F32 values. F16 tensors
+// (half-size checkpoints) load as F32, exactly; the writer writes F32.
 #pragma once
 
 #include <cstdint>

@@ -5,7 +5,8 @@ import struct
 
 import numpy as np
 
-DTYPES = {"F32": np.dtype("<f4"), "I32": np.dtype("<i4"), "U8": np.dtype("u1"), "I64": np.dtype("<i8")}
+DTYPES = {"F32": np.dtype("<f4"), "F16": np.dtype("<f2"), "I32": np.dtype("<i4"), "U8": np.dtype("u1"),
+          "I64": np.dtype("<i8")}
 NAMES = {v: k for k, v in DTYPES.items()}
 
 

@@ -67,6 +67,64 @@ TEST(Safetensors, AcceptsScalarAndEmptyTensors) {
   EXPECT_TRUE(st.f32("e").empty());
 }
 
+std::vector<uint8_t> HalfBytes(const std::vector<uint16_t>& bits) {
+  std::vector<uint8_t> out;
+  for (uint16_t b : bits) out.insert(out.end(), {static_cast<uint8_t>(b & 0xff), static_cast<uint8_t>(b >> 8)});
+  return out;
+}
+
+std::vector<uint8_t> HalfFile(const std::vector<uint16_t>& bits) {
+  return Bytes(R"({"w":{"dtype":"F16","shape":[)" + std::to_string(bits.size()) + R"(],"data_offsets":[0,)" +
+                   std::to_string(2 * bits.size()) + "]}}",
+               HalfBytes(bits));
+}
+
+// F16 (half-size checkpoints) loads as F32 with every value exact: normals, both zeros, subnormals, the extremes.
+TEST(Safetensors, ReadsF16AsExactF32) {
+  const std::vector<std::pair<uint16_t, float>> cases = {
+      {0x3c00, 1.0f},          {0xc000, -2.0f},           {0x3555, 0x1.554p-2f},  // 0.333251953125
+      {0x7bff, 65504.0f},      {0xfbff, -65504.0f},       {0x0400, 0x1p-14f},     // smallest normal
+      {0x0001, 0x1p-24f},      {0x03ff, 0x1.ff8p-15f},    {0x8001, -0x1p-24f},    // subnormals
+      {0x0000, 0.0f},          {0x8000, -0.0f},           {0x5640, 100.0f}};
+  std::vector<uint16_t> bits;
+  for (const auto& c : cases) bits.push_back(c.first);
+  const std::vector<float> w = ParseSafetensors(HalfFile(bits), "half.safetensors").f32("w");
+  ASSERT_EQ(w.size(), cases.size());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    EXPECT_EQ(w[i], cases[i].second) << "half 0x" << std::hex << cases[i].first;
+    EXPECT_EQ(std::signbit(w[i]), std::signbit(cases[i].second)) << "half 0x" << std::hex << cases[i].first;
+  }
+  // All 63488 finite halves: normals keep sign and mantissa with the exponent rebiased (15 -> 127) and zero low
+  // mantissa bits; zeros and subnormals are their mantissa times 2^-24 with the sign kept.
+  std::vector<uint16_t> finite;
+  for (uint32_t h = 0; h < 0x10000; ++h)
+    if (((h >> 10) & 0x1f) != 0x1f) finite.push_back(static_cast<uint16_t>(h));
+  const std::vector<float> all = ParseSafetensors(HalfFile(finite), "all.safetensors").f32("w");
+  ASSERT_EQ(all.size(), 63488u);
+  for (size_t i = 0; i < finite.size(); ++i) {
+    const uint32_t h = finite[i];
+    uint32_t f;
+    std::memcpy(&f, &all[i], 4);
+    EXPECT_EQ(f >> 31, h >> 15) << h;
+    if ((h & 0x7c00) != 0) {
+      EXPECT_EQ(f & 0x1fffu, 0u) << h;
+      EXPECT_EQ(((f >> 23) & 0xff) - 112, (h >> 10) & 0x1f) << h;
+      EXPECT_EQ((f >> 13) & 0x3ffu, h & 0x3ff) << h;
+    } else {
+      EXPECT_EQ(std::ldexp(std::fabs(all[i]), 24), static_cast<float>(h & 0x3ff)) << h;
+    }
+  }
+}
+
+TEST(SafetensorsRejects, NonFiniteF16NamingTheElement) {
+  for (uint16_t bad : {0x7c00, 0xfc00, 0x7e00}) {  // +inf, -inf, NaN
+    ExpectLoadError([&] { ParseSafetensors(HalfFile({0x3c00, bad}), "half.safetensors"); },
+                    {"half.safetensors", "tensor 'w'", "non-finite", "element 1"});
+  }
+  const auto short_range = Bytes(R"({"w":{"dtype":"F16","shape":[2],"data_offsets":[0,8]}})", FloatBytes({1, 2}));
+  ExpectLoadError([&] { ParseSafetensors(short_range, "half.safetensors"); }, {"x F16 is 4 bytes"});
+}
+
 TEST(SafetensorsRejects, FileShorterThanTheHeaderLength) {
   ExpectLoadError([] { ParseSafetensors({1, 2, 3}, "short.safetensors"); },
                   {"short.safetensors", "3 bytes", "8-byte header length"});
@@ -94,9 +152,9 @@ TEST(SafetensorsRejects, DuplicateTensorName) {
 }
 
 TEST(SafetensorsRejects, UnsupportedDtype) {
-  const auto file = Bytes(R"({"w":{"dtype":"F16","shape":[2],"data_offsets":[0,4]}})", FloatBytes({1}));
-  ExpectLoadError([&] { ParseSafetensors(file, "f16.safetensors"); },
-                  {"f16.safetensors", "tensor 'w'", "unsupported dtype 'F16'"});
+  const auto file = Bytes(R"({"w":{"dtype":"BF16","shape":[2],"data_offsets":[0,4]}})", FloatBytes({1}));
+  ExpectLoadError([&] { ParseSafetensors(file, "bf16.safetensors"); },
+                  {"bf16.safetensors", "tensor 'w'", "unsupported dtype 'BF16'"});
 }
 
 TEST(SafetensorsRejects, MissingOrUnexpectedEntryField) {

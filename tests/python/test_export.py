@@ -75,6 +75,17 @@ class ExportTest(unittest.TestCase):
         d = self.export("d", "--random-init", "--seed", "3")
         self.assertTrue(filecmp.cmp(os.path.join(c, "model.safetensors"), os.path.join(d, "model.safetensors"), shallow=False))
 
+    def test_f16_state_dict_loads_as_its_exact_float32_values(self):
+        a = self.export("a", "--random-init", "--seed", "5")
+        tensors = safetensors_io.read(os.path.join(a, "model.safetensors"))
+        half = os.path.join(self.dir, "half.safetensors")
+        safetensors_io.write(half, {k: v.astype(np.float16) for k, v in tensors.items()})
+        back = safetensors_io.read(os.path.join(self.export("b", "--state-dict", half), "model.safetensors"))
+        self.assertEqual(sorted(back), sorted(tensors))
+        for name, v in tensors.items():
+            self.assertEqual(back[name].dtype, np.float32, name)
+            self.assertTrue(np.array_equal(back[name], v.astype(np.float16).astype(np.float32)), name)
+
     def test_bad_state_dicts_are_rejected_with_the_tensor_named(self):
         a = self.export("a", "--random-init")
         tensors = dict(safetensors_io.read(os.path.join(a, "model.safetensors")))

@@ -14,6 +14,7 @@ class SafetensorsTest(unittest.TestCase):
         return {"b.weight": rng.standard_normal((3, 5)).astype(np.float32),
                 "a.clip": rng.integers(0, 256, (2, 4, 4, 3)).astype(np.uint8),
                 "c.valid": np.array([7], dtype=np.int32),
+                "h.half": rng.standard_normal((2, 3)).astype(np.float16),
                 "scalar": np.array(1.5, dtype=np.float32),
                 "empty": np.zeros((0, 4), dtype=np.float32)}
 
