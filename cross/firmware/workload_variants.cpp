@@ -94,6 +94,8 @@ alignas(64) int8_t g_weights[kMaxElems];
 alignas(64) int32_t g_bias[512];
 alignas(64) int8_t g_pad_values[512];
 Requantizer g_requant[512];
+int32_t g_bias_wide[4096];  // LayerNorm's per-channel arrays (up to its 4096 channels)
+Requantizer g_requant_wide[4096];
 alignas(64) int16_t g_out_scalar[kMaxElems];
 alignas(64) int16_t g_out_simd[kMaxElems];
 alignas(64) uint8_t g_scratch[256 * 1024];
@@ -169,19 +171,40 @@ void Report(const Tally& t) {
 
 // ---- conv2d (and the 1x1 / fully connected path) ---------------------------
 
+// kSmall: kernels 1..3, strides 1..2, "same" padding or none; kOneByOne:
+// 1x1 stride 1 (and FullyConnected); kWide: kernels 1..7 (the 7x7 stem),
+// strides 1..3 and pads 0..3 per side, larger images (windows wholly in the
+// padding, odd pixel counts, border runs of every length).
+enum class ConvGeometry { kSmall, kOneByOne, kWide };
+
 template <typename TIn, typename TOut>
-void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, KernelVariant simd, Totals& totals) {
+void ConvCases(const char* name, int32_t count, ConvGeometry geometry, Rng& rng, KernelVariant simd, Totals& totals) {
   Tally t{name};
   constexpr bool kIn16 = sizeof(TIn) == 2, kOut16 = sizeof(TOut) == 2;
+  const bool one_by_one = geometry == ConvGeometry::kOneByOne, wide = geometry == ConvGeometry::kWide;
   for (int32_t i = 0; i < count; ++i) {
-    const int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
-    const int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2);
-    const int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
-    const int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
-    const int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7), n = rng.Uniform(1, 2);
+    int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
+    int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2), stride_w = stride;
+    int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
+    int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
+    int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7);
+    const int32_t n = rng.Uniform(1, 2);
     ref::Padding pad;
-    if (!one_by_one && rng.Uniform(0, 1)) pad = {kh / 2, kw / 2, kh / 2, kw / 2};
-    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride + 1;
+    if (wide) {
+      kh = rng.Uniform(1, 7), kw = rng.Uniform(0, 2) == 0 ? kh : rng.Uniform(1, 7);
+      stride = rng.Uniform(1, 3), stride_w = rng.Uniform(0, 2) == 0 ? stride : rng.Uniform(1, 3);
+      pad = {rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3)};
+      h = rng.Uniform(1, 16), w = rng.Uniform(1, 16);
+      cin = rng.Uniform(0, 1) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 40);
+      cout = rng.Uniform(1, 40);
+    } else if (!one_by_one && rng.Uniform(0, 1)) {
+      pad = {kh / 2, kw / 2, kh / 2, kw / 2};
+    }
+    if (wide && (h + pad.top + pad.bottom < kh || w + pad.left + pad.right < kw)) {
+      --i;
+      continue;
+    }
+    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride_w + 1;
     const int64_t depth = int64_t{kh} * kw * cin;
     if (oh < 1 || ow < 1 || int64_t{n} * h * w * cin > kMaxElems || cout * depth > kMaxElems ||
         int64_t{n} * oh * ow * cout > kMaxElems) {
@@ -208,7 +231,7 @@ void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, Kerne
     const bool residual = !one_by_one && rng.Uniform(0, 2) == 0;
     ref::Conv2dResidualT<TOut> res;
     ref::Conv2dParams params;
-    params.stride_h = params.stride_w = stride;
+    params.stride_h = stride, params.stride_w = stride_w;
     params.padding = pad;
     params.activation = RandomActivation<TOut>(rng, zp_out);
     if (residual) {
@@ -351,6 +374,67 @@ void MaxPoolCases(const char* name, int32_t count, Rng& rng, KernelVariant simd,
   Report(t);
 }
 
+// ---- LayerNorm --------------------------------------------------------------
+
+// Rows of every width class (1.., off the vector widths, the 4096 limit),
+// inputs at the extremes, constant rows and single outliers (|n| at its
+// bound sqrt(d - 1)), per-channel scales of either sign (INT32_MIN too) with
+// left and right shifts, biases at the int32 ends and on rounding ties,
+// eps 0 to 2^62, and rows whose V is 4^k exactly (1/sqrt(V) a power of two:
+// exact ties of the normalization's 64-bit rounding, at e = 31, 32, 33, on
+// small n scaled up so that its last bit reaches the output).
+template <typename TIn, typename TOut>
+void LayerNormCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr int32_t kWidths[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 64, 100, 512, 4096};
+  constexpr int32_t lo = sizeof(TIn) == 1 ? -128 : -32768, hi = sizeof(TIn) == 1 ? 127 : 32767;
+  int32_t* bias = g_bias_wide;
+  for (int32_t i = 0; i < count; ++i) {
+    const int32_t mode = rng.Uniform(0, 9);
+    const bool ties = mode >= 4 && mode <= 6;
+    const int32_t rows = ties ? 1 : rng.Uniform(1, 3), d = kWidths[rng.Uniform(0, i % 8 == 0 ? 16 : 15)];
+    TIn* in = reinterpret_cast<TIn*>(g_input);
+    for (int32_t k = 0; k < rows * d; ++k)
+      in[k] = static_cast<TIn>(mode == 0 || ties ? rng.Uniform(-3, 3) : rng.Edgy(lo, hi));
+    if (mode == 1) for (int32_t k = 0; k < rows * d; ++k) in[k] = in[0];  // constant rows: V = eps
+    if (mode == 2 || mode == 3)  // one outlier per row
+      for (int32_t k = 0; k < rows * d; ++k) in[k] = static_cast<TIn>((k % d == 0) == (mode == 2) ? hi : lo);
+    for (int32_t c = 0; c < d; ++c) {
+      const int32_t magnitude = rng.Uniform(1 << 30, INT32_MAX);
+      const int32_t shift = ties ? rng.Uniform(8, 20)  // n is small there: its last bit reaches the output
+                            : rng.Uniform(0, 9) == 0 ? rng.Uniform(1, 30)
+                                                     : rng.Uniform(-31, -10);
+      g_requant_wide[c] = {rng.Uniform(0, 1) ? magnitude : -magnitude, shift};
+      if (rng.Uniform(0, 19) == 0) g_requant_wide[c].multiplier = INT32_MIN;
+      const int32_t b = rng.Uniform(0, 9);
+      bias[c] = b == 0 ? INT32_MAX - rng.Uniform(0, 300)
+                : b == 1 ? INT32_MIN + rng.Uniform(0, 300)
+                : b == 2 ? rng.Uniform(-1000, 1000) * 256 + 128  // ties of the final rounding by 2^8
+                         : rng.Uniform(-(1 << 24), 1 << 24);
+    }
+    ref::LayerNormParams p;
+    p.channels = d;
+    const int32_t e = rng.Uniform(0, 3);
+    p.eps_term = e == 0 ? 0
+                 : e == 1 ? static_cast<int64_t>((uint64_t{rng.Next()} << 32 | rng.Next()) >> rng.Uniform(1, 63))
+                 : e == 2 ? int64_t{1} << 62
+                          : rng.Uniform(0, 100);
+    if (ties) {  // V = d * sum_sq - sum^2 + eps = 4^k
+      int64_t sum = 0, sum_sq = 0;
+      for (int32_t c = 0; c < d; ++c) sum += in[c], sum_sq += int64_t{in[c]} * in[c];
+      p.eps_term = (int64_t{1} << (2 * rng.Uniform(26, 28))) - (int64_t{d} * sum_sq - sum * sum);
+      if (p.eps_term < 0) p.eps_term = 0;
+    }
+    p.channel_scale = g_requant_wide;
+    p.channel_bias = bias;
+    const ref::LayerNormDims dims{rows, d};
+    Compare<TOut>(t, totals, simd, int64_t{rows} * d, [&](const kernels::KernelContext& ctx, TOut* out) {
+      return kernels::LayerNorm(ctx, p, dims, in, out);
+    });
+  }
+  Report(t);
+}
+
 // ---- fixed-point primitives -------------------------------------------------
 
 #if defined(__ARM_FEATURE_MVE)
@@ -415,14 +499,15 @@ WorkloadResult RunWorkload() {
 #if defined(__ARM_FEATURE_MVE)
   FixedPointCases(rng, totals);
 #endif
-  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, false, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, false, rng, simd, totals);
-  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, true, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, true, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, ConvGeometry::kOneByOne, rng, simd,
+                              totals);
+  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, ConvGeometry::kOneByOne, rng, simd, totals);
   MatMulCases<int8_t, int8_t>("matmul ABt / AB s8 x s8 -> s8", 80, rng, simd, totals);
   MatMulCases<int8_t, int16_t>("matmul ABt / AB s8 x s8 -> s16", 40, rng, simd, totals);
   MatMulCases<uint8_t, int8_t>("matmul ABt / AB u8 x s8 -> s8", 60, rng, simd, totals);
@@ -434,6 +519,14 @@ WorkloadResult RunWorkload() {
   AddCases<int8_t, int16_t>("add mixed s8 + s8 -> s16", 40, rng, simd, totals);
   MaxPoolCases<int8_t>("max pool s8", 80, rng, simd, totals);
   MaxPoolCases<int16_t>("max pool s16", 60, rng, simd, totals);
+  // Appended (the cases above keep their random streams): kernels to 7x7, strides to 3, pads to 3.
+  ConvCases<int8_t, int8_t>("conv2d wide geometry s8->s8", 200, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d wide geometry s8->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d wide geometry s16->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  LayerNormCases<int8_t, int8_t>("layernorm s8->s8", 160, rng, simd, totals);
+  LayerNormCases<int16_t, int8_t>("layernorm s16->s8", 80, rng, simd, totals);
+  LayerNormCases<int8_t, int16_t>("layernorm s8->s16", 80, rng, simd, totals);
+  LayerNormCases<int16_t, int16_t>("layernorm s16->s16", 160, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif
