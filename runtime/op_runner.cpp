@@ -93,23 +93,18 @@ Status RunConvAs(const Plan& p, int32_t index, uint8_t* arena, const kernels::Ke
                       c.conv_scale, c.residual_scale, c.sum_scale};
     fused = &residual;
   }
-  if (c.pool_kernel_h != 0) {
-    const kernels::MaxPoolStripes stripes = FusedPool(c, sizeof(TOut) == 2);
-    if (Packed(p, c.weights)) {
-      kernels::PackedConv2dFilter filter;
-      SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
-      return kernels::Conv2dMaxPool(kernel, params, quant, input, filter, stripes, output);
-    }
-    return kernels::Conv2dMaxPool(kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
-                                  Bias(p, arena, c.bias), stripes, output);
-  }
+  const bool pooled = c.pool_kernel_h != 0;  // a fused max pool (never with a residual)
+  const kernels::MaxPoolStripes stripes = FusedPool(c, sizeof(TOut) == 2);
   if (Packed(p, c.weights)) {
     kernels::PackedConv2dFilter filter;
     SQHOI_RETURN_IF_ERROR(PackedWeights(p, arena, c.weights, c.bias, c.input, &filter));
-    return kernels::Conv2dPacked(kernel, params, quant, input, filter, fused, output);
+    return pooled ? kernels::Conv2dMaxPool(kernel, params, quant, input, filter, stripes, output)
+                  : kernels::Conv2dPacked(kernel, params, quant, input, filter, fused, output);
   }
-  return kernels::Conv2d(kernel, params, quant, input, {In8(p, arena, c.weights), w.shape},
-                         Bias(p, arena, c.bias), fused, output);
+  const TensorView<const int8_t> filter{In8(p, arena, c.weights), w.shape};
+  const TensorView<const int32_t> bias = Bias(p, arena, c.bias);
+  return pooled ? kernels::Conv2dMaxPool(kernel, params, quant, input, filter, bias, stripes, output)
+                : kernels::Conv2d(kernel, params, quant, input, filter, bias, fused, output);
 }
 
 // int8 -> int8, or 16x8 (ValidatePlan allows int8 -> int16, int16 -> int16, int16 -> int8).

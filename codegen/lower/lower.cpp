@@ -327,14 +327,20 @@ class Lowerer {
   // when the Add is the conv output's only reader and the Add's other input
   // exists before the conv runs; of two such convs, the later one (a
   // downsample block: the downsample, with conv2 as the residual).
-  void PlanResidualFusions(const Subgraph& sg) {
-    if (!opt_.fuse_residuals) return;
+  // How many nodes (and subgraph outputs) read each tensor, over both subgraphs.
+  std::map<std::string, int32_t> ReaderCounts() const {
     std::map<std::string, int32_t> readers;
     for (const Subgraph* s : {&g_.backbone, &g_.temporal}) {
       for (const Node& n : s->nodes)
         for (const std::string& in : n.inputs) ++readers[in];
       for (const std::string& out : s->outputs) ++readers[out];
     }
+    return readers;
+  }
+
+  void PlanResidualFusions(const Subgraph& sg) {
+    if (!opt_.fuse_residuals) return;
+    std::map<std::string, int32_t> readers = ReaderCounts();
     std::map<std::string, size_t> position;  // node output -> index in sg.nodes
     for (size_t i = 0; i < sg.nodes.size(); ++i) position[sg.nodes[i].output] = i;
     const auto fusable_conv = [&](const std::string& name) {
@@ -364,12 +370,7 @@ class Lowerer {
   // result (else streaming saves nothing).
   void PlanPoolFusions(const Subgraph& sg) {
     if (!opt_.fuse_pools) return;
-    std::map<std::string, int32_t> readers;
-    for (const Subgraph* s : {&g_.backbone, &g_.temporal}) {
-      for (const Node& n : s->nodes)
-        for (const std::string& in : n.inputs) ++readers[in];
-      for (const std::string& out : s->outputs) ++readers[out];
-    }
+    std::map<std::string, int32_t> readers = ReaderCounts();
     std::map<std::string, const Node*> convs;
     for (const Node& n : sg.nodes)
       if (std::holds_alternative<graph::Conv2d>(n.op)) convs[n.output] = &n;
