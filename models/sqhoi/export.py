@@ -34,13 +34,18 @@ def load_state(model, path):
     else:
         state = torch.load(path, map_location="cpu")
         state = state.get("state_dict", state) if isinstance(state, dict) else state
+    load_tensors(model, state, path)
+
+
+def load_tensors(model, state, source):
+    """Every checkpoint tensor, with its exact name and shape (num_batches_tracked may be absent)."""
     try:
         result = model.load_state_dict(state, strict=False)
     except RuntimeError as e:  # shape mismatches
-        raise SystemExit(f"export: {path}: {e}")
+        raise SystemExit(f"export: {source}: {e}")
     missing = [k for k in result.missing_keys if not k.endswith(SKIPPED)]
     if missing or result.unexpected_keys:
-        raise SystemExit(f"export: {path}: missing tensors {missing[:5]}, unexpected {result.unexpected_keys[:5]}")
+        raise SystemExit(f"export: {source}: missing tensors {missing[:5]}, unexpected {result.unexpected_keys[:5]}")
 
 
 def write_checkpoint(model, out_dir, config_path):
