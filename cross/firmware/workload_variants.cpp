@@ -551,15 +551,17 @@ void FixedPointCases(Rng& rng, Totals& totals) {
         if (m[l] < 0 && rng.Uniform(0, 1)) m[l] = INT32_MIN;  // the one saturating high multiply
       }
       ++t.cases, ++t.ran, ++totals.cases;
-      int32_t want[8], got[8];
+      int32_t want[12], got[12];
       const int32x4_t xv = vld1q_s32(x), mv = vld1q_s32(m);
       vst1q_s32(got, simd::MultiplyByQuantizedMultiplier(xv, mv, vdupq_n_s32(shift > 0 ? shift : 0),
                                                           vdupq_n_s32(shift > 0 ? 0 : shift)));
       vst1q_s32(got + 4, simd::RoundingDivideByPOT(xv, vdupq_n_s32(shift < 0 ? shift : 0)));
+      vst1q_s32(got + 8, simd::MultiplyByQuantizedMultiplier(xv, m[0], shift));  // one multiplier, general registers
       for (int32_t l = 0; l < 4; ++l) {
         const int32_t high = SaturatingRoundingDoublingHighMul(SaturatingLeftShift(x[l], shift > 0 ? shift : 0), m[l]);
         want[l] = RoundingDivideByPOT(high, shift > 0 ? 0 : -shift);
         want[4 + l] = RoundingDivideByPOT(x[l], shift < 0 ? -shift : 0);
+        want[8 + l] = MultiplyByQuantizedMultiplier(x[l], m[0], shift);
       }
       totals.hash_scalar = Fnv1a(reinterpret_cast<const int8_t*>(want), sizeof want, totals.hash_scalar);
       totals.hash_simd = Fnv1a(reinterpret_cast<const int8_t*>(got), sizeof got, totals.hash_simd);

@@ -18,9 +18,8 @@ namespace {
 // values; clamped to ra's activation range. Also the Helium Add
 // (elementwise/add_s8_helium.cpp).
 inline int32x4_t ResidualAddLanes(const ResidualAdd& ra, int32x4_t a, int32x4_t b) {
-  const int32x4_t ls = vdupq_n_s32(ra.left_shift);
-  a = vshlq_s32(vsubq_s32(a, vdupq_n_s32(ra.input1_zero_point)), ls);
-  b = vshlq_s32(vsubq_s32(b, vdupq_n_s32(ra.input2_zero_point)), ls);
+  a = vshlq_r_s32(vsubq_n_s32(a, ra.input1_zero_point), ra.left_shift);
+  b = vshlq_r_s32(vsubq_n_s32(b, ra.input2_zero_point), ra.left_shift);
   const int32x4_t sum = vaddq_s32(MultiplyByQuantizedMultiplier(a, ra.input1_multiplier, ra.input1_shift),
                                   MultiplyByQuantizedMultiplier(b, ra.input2_multiplier, ra.input2_shift));
   return ClampAddZeroPoint(MultiplyByQuantizedMultiplier(sum, ra.output_multiplier, ra.output_shift),

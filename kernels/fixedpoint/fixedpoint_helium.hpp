@@ -29,10 +29,15 @@ inline int32x4_t MultiplyByQuantizedMultiplier(int32x4_t x, int32x4_t multiplier
   return RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(SaturatingLeftShift(x, left), multiplier), right_neg);
 }
 
-// One (multiplier, shift) for every lane, shift in [-31, 30] as in quant.hpp.
+// One (multiplier, shift) for every lane, shift in [-31, 30] as in quant.hpp:
+// the general-register operand forms (VQSHL, VQRDMULH, VRSHL by Rm), so the
+// constants take no q register; the fixup is -1 for x < 0 only if a right
+// shift happens (times 0 or 1).
 inline int32x4_t MultiplyByQuantizedMultiplier(int32x4_t x, int32_t multiplier, int32_t shift) {
-  return MultiplyByQuantizedMultiplier(x, vdupq_n_s32(multiplier), vdupq_n_s32(shift > 0 ? shift : 0),
-                                       vdupq_n_s32(shift > 0 ? 0 : shift));
+  const int32_t left = shift > 0 ? shift : 0, right = shift > 0 ? 0 : -shift;
+  x = vqrdmulhq_n_s32(vqshlq_r_s32(x, left), multiplier);
+  const int32x4_t fixup = vmulq_n_s32(vshrq_n_s32(x, 31), right != 0 ? 1 : 0);
+  return vrshlq_n_s32(vqaddq_s32(x, fixup), -right);
 }
 
 // Clamp(x + zp, lo, hi) without overflow.
