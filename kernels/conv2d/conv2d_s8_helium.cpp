@@ -163,6 +163,43 @@ __attribute__((always_inline)) inline void Dot2x2(const int8_t* a0, const int8_t
   s0[0] = s00, s0[1] = s01, s1[0] = s10, s1[1] = s11;
 }
 
+// s[0..3] = {a.w0, a.w1, a.w2, a.w3}: one row against 4 channels (5 loads
+// + 4 VMLADAVA per 16 depths), the odd last pixel of a range.
+__attribute__((always_inline)) inline void Dot1x4(const int8_t* a, const int8_t* const w_in[4], int32_t full,
+                                                  int32_t tail, int32_t* s) {
+  const int8_t *w0 = w_in[0], *w1 = w_in[1], *w2 = w_in[2], *w3 = w_in[3];
+  int32_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (int32_t i = full; i > 0; --i, a += 16, w0 += 16, w1 += 16, w2 += 16, w3 += 16) {
+    const int8x16_t x = vld1q_s8(a);
+    s0 = vmladavaq_s8(s0, x, vld1q_s8(w0));
+    s1 = vmladavaq_s8(s1, x, vld1q_s8(w1));
+    s2 = vmladavaq_s8(s2, x, vld1q_s8(w2));
+    s3 = vmladavaq_s8(s3, x, vld1q_s8(w3));
+  }
+  if (tail > 0) {
+    const mve_pred16_t p = vctp8q(static_cast<uint32_t>(tail));
+    const int8x16_t x = vldrbq_z_s8(a, p);
+    s0 = vmladavaq_s8(s0, x, vldrbq_z_s8(w0, p));
+    s1 = vmladavaq_s8(s1, x, vldrbq_z_s8(w1, p));
+    s2 = vmladavaq_s8(s2, x, vldrbq_z_s8(w2, p));
+    s3 = vmladavaq_s8(s3, x, vldrbq_z_s8(w3, p));
+  }
+  s[0] = s0, s[1] = s1, s[2] = s2, s[3] = s3;
+}
+
+// One row against every channel of the block (acc: [cb rounded up to 4]; a
+// channel past cb repeats the last one, the rows have lanes >= that).
+template <bool kTail>
+__attribute__((noinline)) void DotBlock1(const int8_t* a, const int8_t* w, int32_t cb, const Geometry& g,
+                                         int32_t* __restrict acc) {
+  const int32_t depth = g.depth, full = g.full, tail = kTail ? g.tail : 0;
+  for (int32_t c = 0; c < cb; c += 4, acc += 4) {
+    const int8_t* wq[4];
+    for (int32_t i = 0; i < 4; ++i) wq[i] = w + int64_t{c + i < cb ? c + i : cb - 1} * depth;
+    Dot1x4(a, wq, full, tail, acc);
+  }
+}
+
 // The sums of the pair's two rows against every channel of the block
 // (acc0 / acc1: [cb rounded up to 2]); an odd last channel is paired with
 // itself into the lane after cb (the rows have lanes >= cb + 1 then).
@@ -272,12 +309,14 @@ void Conv2dS8Helium(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end, ui
       const bool two = p + 1 < pixel_end;
       const int8_t* a0 = Window(g, px, pad_row, rows);
       px.Next(g);
-      const int8_t* a1 = a0;
+      const int8_t* a1 = nullptr;
       if (two) {
         a1 = Window(g, px, pad_row, rows + stride);
         px.Next(g);
       }
-      if (g.tail > 0)
+      if (!two)
+        g.tail > 0 ? DotBlock1<true>(a0, w, cb, g, acc0) : DotBlock1<false>(a0, w, cb, g, acc0);
+      else if (g.tail > 0)
         DotBlock<true>(a0, a1, w, cb, g, acc0, acc1);
       else
         DotBlock<false>(a0, a1, w, cb, g, acc0, acc1);
