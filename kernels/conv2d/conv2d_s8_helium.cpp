@@ -1,329 +1,36 @@
 // Cortex-M55 Helium (MVE) int8 convolution (VMLADAVA.S8: 16 int8 products
-// summed into a scalar int32), bit-exact with ref::Conv2d. Like NEON sdot it
-// multiplies signed by signed bytes, so windows keep the raw int8 x and the
-// constant zp_in * sum(w) is taken out per channel (in bias_corr). Built
-// where __ARM_FEATURE_MVE is.
-//
-// Its own loop, not conv2d_driver.hpp's: on the M55 every instruction
-// outside the dot products counts in full, so the loop is shaped for MVE
-// (8 q registers; VMLADAVA's sums in general registers):
-//   - output pixels in pairs, output channels in pairs: a 2x2 block is 4
-//     loads + 4 VMLADAVA + the loop branch per 16 depths, and a pair of
-//     pixels walks every channel of the block in one call;
-//   - a 1x1 conv (and so FC) reads its rows in place (the input pixel or
-//     the pad row); other convs gather each window once per pixel with
-//     16-byte copies (a run's last vector overlaps the one before it), the
-//     padding copied from a pre-expanded pad row;
-//   - the requant constants of 4 channels sit side by side (ChannelQuad),
-//     loaded once for the pair's two pixels, and the epilogue is specialized
-//     on its output / residual types.
-// Scratch: ConvScratch(kHeliumS8Rows, ...) as the shared driver's (rows 0 and
-// 1 the pair's windows, row 2 the pad row; the accumulators; the constants).
+// summed into a scalar int32), bit-exact with ref::Conv2d, on the loop of
+// conv2d_helium_loop.hpp. Like NEON sdot it multiplies signed by signed
+// bytes, so windows keep the raw int8 x and the constant zp_in * sum(w) is
+// taken out per channel. Built where __ARM_FEATURE_MVE is.
 #include <arm_mve.h>
 
-#include <cstdint>
-
-#include "kernels/conv2d/conv2d_helium.hpp"
-#include "kernels/conv2d/conv2d_job.hpp"
+#include "kernels/conv2d/conv2d_helium_loop.hpp"
 
 namespace sqhoi::simd {
 namespace {
 
-// The constants of 4 output channels in the order the epilogue reads them.
-struct ChannelQuad {
-  int32_t bias_corr[4];  // bias - zp_in * sum w
-  int32_t multiplier[4];
-  int32_t left_shift[4];
-  int32_t right_neg[4];  // -right shift (VRSHL's convention)
+struct HeliumS8 {
+  using Elem = int8_t;
+  static constexpr int32_t kStep = 16;
+  static constexpr ConvRowFormat kRows = kHeliumS8Rows;
+  static constexpr bool kZeroPointCorrection = true;
+  static const int8_t* Input(const ConvJob& j) { return j.input; }
+  static int8_t PadValue(const ConvJob& j, int32_t i) {
+    return j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point);
+  }
+  static mve_pred16_t Tail(int32_t n) { return vctp8q(static_cast<uint32_t>(n)); }
+  static int8x16_t LoadA(const int8_t* a) { return vld1q_s8(a); }
+  static int8x16_t LoadA(const int8_t* a, mve_pred16_t p) { return vldrbq_z_s8(a, p); }
+  static int8x16_t LoadW(const int8_t* w) { return vld1q_s8(w); }
+  static int8x16_t LoadW(const int8_t* w, mve_pred16_t p) { return vldrbq_z_s8(w, p); }
+  static int32_t Dot(int32_t acc, int8x16_t a, int8x16_t w) { return vmladavaq_s8(acc, a, w); }
 };
-static_assert(sizeof(ChannelQuad) == 4 * 4 * sizeof(int32_t), "ConvScratch's block holds 4 int32 per lane");
-
-void PrepareQuads(const ConvJob& j, int32_t depth, int32_t c0, int32_t cb, int32_t lanes, ChannelQuad* q) {
-  const int32_t zp = j.input_zero_point;
-  for (int32_t i = 0; i < lanes; ++i) {
-    ChannelQuad& d = q[i / 4];
-    const int32_t l = i % 4;
-    if (i >= cb) {
-      d.bias_corr[l] = d.multiplier[l] = d.left_shift[l] = d.right_neg[l] = 0;
-      continue;
-    }
-    const int8_t* w = j.filter + int64_t{c0 + i} * depth;
-    int32_t sum_w = 0;  // VADDVA.S8, then the tail predicated (|sum| <= 128 * kMaxDepth)
-    int32_t k = depth;
-    for (; k >= 16; k -= 16, w += 16) sum_w = vaddvaq_s8(sum_w, vld1q_s8(w));
-    if (k > 0) sum_w = vaddvaq_s8(sum_w, vldrbq_z_s8(w, vctp8q(static_cast<uint32_t>(k))));
-    const int64_t bias = j.bias != nullptr ? j.bias[c0 + i] : 0;
-    // |bias| + |zp * sum_w| <= the validated accumulator bound < 2^31.
-    d.bias_corr[l] = static_cast<int32_t>(bias - int64_t{zp} * sum_w);
-    const int32_t shift = j.requant[2 * (c0 + i) + 1];
-    d.multiplier[l] = j.requant[2 * (c0 + i)];
-    d.left_shift[l] = shift > 0 ? shift : 0;
-    d.right_neg[l] = shift > 0 ? 0 : shift;
-  }
-}
-
-// n bytes from src to dst: whole vectors, then the last 16 bytes again
-// (overlapping, no predicate) or, below 16 bytes, one predicated copy.
-inline void CopyBytes(int8_t* __restrict dst, const int8_t* __restrict src, int32_t n) {
-  if (n < 16) {
-    const mve_pred16_t p = vctp8q(static_cast<uint32_t>(n));
-    vstrbq_p_s8(dst, vldrbq_z_s8(src, p), p);
-    return;
-  }
-  for (; n >= 16; n -= 16, src += 16, dst += 16) vst1q_s8(dst, vld1q_s8(src));
-  if (n > 0) vst1q_s8(dst + n - 16, vld1q_s8(src + n - 16));
-}
-
-// The geometry the pixel loop reads, copied out of the job (int8 stores
-// could alias it, which would make the compiler re-read every field).
-struct Geometry {
-  const int8_t* input;
-  int32_t in_h, in_w, c, k_h, k_w, stride_h, stride_w, pad_top, pad_left, out_h, out_w;
-  int32_t depth, full, tail;  // depth = K, full = K / 16, tail = K % 16
-};
-
-// Output pixel (b, oy, ox), advanced one pixel at a time (no divisions).
-struct Pixel {
-  int32_t b, oy, ox;
-  void Next(const Geometry& g) {
-    if (++ox < g.out_w) return;
-    ox = 0;
-    if (++oy < g.out_h) return;
-    oy = 0, ++b;
-  }
-};
-
-// Window's general case: rows or columns in the padding.
-__attribute__((noinline)) const int8_t* WindowAtBorder(const Geometry& g, const Pixel& px, const int8_t* pad_row,
-                                                       int8_t* __restrict dst) {
-  const int32_t iy0 = px.oy * g.stride_h - g.pad_top, ix0 = px.ox * g.stride_w - g.pad_left, c = g.c;
-  // Columns of the window left of / right of the input (pad) and inside.
-  int32_t left = ix0 < 0 ? -ix0 : 0, right = ix0 + g.k_w > g.in_w ? ix0 + g.k_w - g.in_w : 0;
-  if (left > g.k_w) left = g.k_w;
-  int32_t inside = g.k_w - left - right;
-  if (inside < 0) inside = 0, right = g.k_w - left;
-  const int32_t row = g.k_w * c, in_row = g.in_w * c;
-  int32_t src = ((px.b * g.in_h + iy0) * g.in_w + ix0 + left) * c;  // offset of the first input byte of a row
-  int8_t* d = dst;
-  for (int32_t ky = 0; ky < g.k_h; ++ky, d += row, src += in_row) {
-    const int32_t iy = iy0 + ky;
-    if (iy < 0 || iy >= g.in_h) {
-      CopyBytes(d, pad_row, row);
-      continue;
-    }
-    if (left > 0) CopyBytes(d, pad_row, left * c);
-    if (inside > 0) CopyBytes(d + left * c, g.input + src, inside * c);
-    if (right > 0) CopyBytes(d + (left + inside) * c, pad_row, right * c);
-  }
-  return dst;
-}
-
-// Pixel px's window row for the dot products: in place for a 1x1 conv
-// (the input pixel or the pad row), else gathered into dst.
-const int8_t* Window(const Geometry& g, const Pixel& px, const int8_t* pad_row, int8_t* __restrict dst) {
-  const int32_t iy0 = px.oy * g.stride_h - g.pad_top, ix0 = px.ox * g.stride_w - g.pad_left, c = g.c;
-  if (g.k_h == 1 && g.k_w == 1) {
-    if (iy0 < 0 || iy0 >= g.in_h || ix0 < 0 || ix0 >= g.in_w) return pad_row;
-    return g.input + ((px.b * g.in_h + iy0) * g.in_w + ix0) * c;
-  }
-  const int32_t row = g.k_w * c, in_row = g.in_w * c;
-  if (iy0 >= 0 && iy0 + g.k_h <= g.in_h && ix0 >= 0 && ix0 + g.k_w <= g.in_w) {  // inside: k_h runs
-    const int8_t* src = g.input + ((px.b * g.in_h + iy0) * g.in_w + ix0) * c;
-    int8_t* d = dst;
-    for (int32_t ky = 0; ky < g.k_h; ++ky, d += row, src += in_row) CopyBytes(d, src, row);
-    return dst;
-  }
-  return WindowAtBorder(g, px, pad_row, dst);
-}
-
-// s[0..3] = {a0.w0, a0.w1, a1.w0, a1.w1} over the depth: whole vectors with
-// post-increment loads, then one predicated tail (all four loads
-// predicated: a row read in place ends at the depth).
-__attribute__((always_inline)) inline void Dot2x2(const int8_t* a0, const int8_t* a1, const int8_t* w0,
-                                                  const int8_t* w1, int32_t full, int32_t tail, int32_t* s0,
-                                                  int32_t* s1) {
-  int32_t s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  for (int32_t i = full; i > 0; --i, a0 += 16, a1 += 16, w0 += 16, w1 += 16) {
-    const int8x16_t x0 = vld1q_s8(a0), x1 = vld1q_s8(a1);
-    const int8x16_t v0 = vld1q_s8(w0), v1 = vld1q_s8(w1);
-    s00 = vmladavaq_s8(s00, x0, v0);
-    s01 = vmladavaq_s8(s01, x0, v1);
-    s10 = vmladavaq_s8(s10, x1, v0);
-    s11 = vmladavaq_s8(s11, x1, v1);
-  }
-  if (tail > 0) {
-    const mve_pred16_t p = vctp8q(static_cast<uint32_t>(tail));
-    const int8x16_t x0 = vldrbq_z_s8(a0, p), x1 = vldrbq_z_s8(a1, p);
-    const int8x16_t v0 = vldrbq_z_s8(w0, p), v1 = vldrbq_z_s8(w1, p);
-    s00 = vmladavaq_s8(s00, x0, v0);
-    s01 = vmladavaq_s8(s01, x0, v1);
-    s10 = vmladavaq_s8(s10, x1, v0);
-    s11 = vmladavaq_s8(s11, x1, v1);
-  }
-  s0[0] = s00, s0[1] = s01, s1[0] = s10, s1[1] = s11;
-}
-
-// s[0..3] = {a.w0, a.w1, a.w2, a.w3}: one row against 4 channels (5 loads
-// + 4 VMLADAVA per 16 depths), the odd last pixel of a range.
-__attribute__((always_inline)) inline void Dot1x4(const int8_t* a, const int8_t* const w_in[4], int32_t full,
-                                                  int32_t tail, int32_t* s) {
-  const int8_t *w0 = w_in[0], *w1 = w_in[1], *w2 = w_in[2], *w3 = w_in[3];
-  int32_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  for (int32_t i = full; i > 0; --i, a += 16, w0 += 16, w1 += 16, w2 += 16, w3 += 16) {
-    const int8x16_t x = vld1q_s8(a);
-    s0 = vmladavaq_s8(s0, x, vld1q_s8(w0));
-    s1 = vmladavaq_s8(s1, x, vld1q_s8(w1));
-    s2 = vmladavaq_s8(s2, x, vld1q_s8(w2));
-    s3 = vmladavaq_s8(s3, x, vld1q_s8(w3));
-  }
-  if (tail > 0) {
-    const mve_pred16_t p = vctp8q(static_cast<uint32_t>(tail));
-    const int8x16_t x = vldrbq_z_s8(a, p);
-    s0 = vmladavaq_s8(s0, x, vldrbq_z_s8(w0, p));
-    s1 = vmladavaq_s8(s1, x, vldrbq_z_s8(w1, p));
-    s2 = vmladavaq_s8(s2, x, vldrbq_z_s8(w2, p));
-    s3 = vmladavaq_s8(s3, x, vldrbq_z_s8(w3, p));
-  }
-  s[0] = s0, s[1] = s1, s[2] = s2, s[3] = s3;
-}
-
-// One row against every channel of the block (acc: [cb rounded up to 4]; a
-// channel past cb repeats the last one, the rows have lanes >= that).
-template <bool kTail>
-__attribute__((noinline)) void DotBlock1(const int8_t* a, const int8_t* w, int32_t cb, const Geometry& g,
-                                         int32_t* __restrict acc) {
-  const int32_t depth = g.depth, full = g.full, tail = kTail ? g.tail : 0;
-  for (int32_t c = 0; c < cb; c += 4, acc += 4) {
-    const int8_t* wq[4];
-    for (int32_t i = 0; i < 4; ++i) wq[i] = w + int64_t{c + i < cb ? c + i : cb - 1} * depth;
-    Dot1x4(a, wq, full, tail, acc);
-  }
-}
-
-// The sums of the pair's two rows against every channel of the block
-// (acc0 / acc1: [cb rounded up to 2]); an odd last channel is paired with
-// itself into the lane after cb (the rows have lanes >= cb + 1 then).
-template <bool kTail>
-__attribute__((noinline)) void DotBlock(const int8_t* a0, const int8_t* a1, const int8_t* w, int32_t cb,
-                                        const Geometry& g, int32_t* __restrict acc0, int32_t* __restrict acc1) {
-  const int32_t depth = g.depth, full = g.full, tail = kTail ? g.tail : 0;
-  for (int32_t i = cb / 2; i > 0; --i, w += 2 * depth, acc0 += 2, acc1 += 2)
-    Dot2x2(a0, a1, w, w + depth, full, tail, acc0, acc1);
-  if (cb % 2 != 0) Dot2x2(a0, a1, w, w, full, tail, acc0, acc1);
-}
-
-enum class Residual { kNone, kInt8, kInt16 };
-
-// Requantizes, clamps, adds the residual and stores the pair's two pixels
-// (acc0 / acc1, out0 / out1: a single pixel passes the same pointers twice,
-// computing and storing the same values; both residuals are read before
-// either store, so a residual that is the output stays correct).
-template <typename TOut, Residual kRes>
-__attribute__((noinline)) void EpiloguePair(const ConvJob& j, const ChannelQuad* q, int32_t cb, const int32_t* acc0,
-                                            const int32_t* acc1, int64_t offset0, int64_t offset1) {
-  TOut* out;
-  if constexpr (sizeof(TOut) == 2)
-    out = j.output16;
-  else
-    out = j.output;
-  TOut* out0 = out + offset0;
-  TOut* out1 = out + offset1;
-  const int8_t* res8_0 = nullptr;
-  const int8_t* res8_1 = nullptr;
-  const int16_t* res16_0 = nullptr;
-  const int16_t* res16_1 = nullptr;
-  if constexpr (kRes == Residual::kInt8) res8_0 = j.residual.input + offset0, res8_1 = j.residual.input + offset1;
-  if constexpr (kRes == Residual::kInt16)
-    res16_0 = j.residual.input16 + offset0, res16_1 = j.residual.input16 + offset1;
-  const ResidualAdd ra = j.residual;
-  const int32_t zp = j.output_zero_point;
-  const int32x4_t lo = vdupq_n_s32(j.min - zp), hi = vdupq_n_s32(j.max - zp);
-  for (int32_t c = 0; c < cb; c += 4, ++q) {
-    const int32x4_t bias = vld1q_s32(q->bias_corr), left = vld1q_s32(q->left_shift);
-    const int32x4_t mult = vld1q_s32(q->multiplier), right = vld1q_s32(q->right_neg);
-    int32x4_t x0 = vaddq_s32(vld1q_s32(acc0 + c), bias), x1 = vaddq_s32(vld1q_s32(acc1 + c), bias);
-    x0 = MultiplyByQuantizedMultiplier(x0, mult, left, right);
-    x1 = MultiplyByQuantizedMultiplier(x1, mult, left, right);
-    x0 = vaddq_n_s32(vminq_s32(vmaxq_s32(x0, lo), hi), zp);
-    x1 = vaddq_n_s32(vminq_s32(vmaxq_s32(x1, lo), hi), zp);
-    const mve_pred16_t n = vctp32q(static_cast<uint32_t>(cb - c));
-    if constexpr (kRes == Residual::kInt8) {
-      const int32x4_t r0 = vldrbq_z_s32(res8_0 + c, n), r1 = vldrbq_z_s32(res8_1 + c, n);
-      x0 = ResidualAddLanes(ra, x0, r0), x1 = ResidualAddLanes(ra, x1, r1);
-    } else if constexpr (kRes == Residual::kInt16) {
-      const int32x4_t r0 = vldrhq_z_s32(res16_0 + c, n), r1 = vldrhq_z_s32(res16_1 + c, n);
-      x0 = ResidualAddLanes(ra, x0, r0), x1 = ResidualAddLanes(ra, x1, r1);
-    }
-    // Narrowing stores of the lanes left (values already in the output type's range).
-    if constexpr (sizeof(TOut) == 2) {
-      vstrhq_p_s32(out0 + c, x0, n);
-      vstrhq_p_s32(out1 + c, x1, n);
-    } else {
-      vstrbq_p_s32(out0 + c, x0, n);
-      vstrbq_p_s32(out1 + c, x1, n);
-    }
-  }
-}
-
-using EpilogueFn = void (*)(const ConvJob&, const ChannelQuad*, int32_t, const int32_t*, const int32_t*, int64_t,
-                           int64_t);
-
-template <typename TOut>
-EpilogueFn EpilogueFor(const ConvJob& j) {
-  if (j.residual.input16 != nullptr) return EpiloguePair<TOut, Residual::kInt16>;
-  if (j.residual.input != nullptr) return EpiloguePair<TOut, Residual::kInt8>;
-  return EpiloguePair<TOut, Residual::kNone>;
-}
 
 }  // namespace
 
-void Conv2dS8Helium(const ConvJob& j, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch) {
-  const EpilogueFn epilogue = j.output16 != nullptr ? EpilogueFor<int16_t>(j) : EpilogueFor<int8_t>(j);
-  Geometry g{j.input, j.in_h, j.in_w, j.in_c, j.k_h, j.k_w, j.stride_h, j.stride_w, j.pad_top, j.pad_left,
-             j.out_h, j.out_w, j.k_h * j.k_w * j.in_c, 0, 0};
-  g.full = g.depth / 16, g.tail = g.depth % 16;
-  const ConvScratchLayout layout = ConvScratch(kHeliumS8Rows, g.depth, g.c, j.out_c);
-  const int64_t stride = layout.row_stride;
-  const int32_t lanes = static_cast<int32_t>(layout.block_channels);
-  int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
-  int8_t* pad_row = rows + 2 * stride;  // the pad pixel k_w times
-  int32_t* acc0 = reinterpret_cast<int32_t*>(scratch + layout.acc);
-  int32_t* acc1 = acc0 + lanes;
-  ChannelQuad* quads = reinterpret_cast<ChannelQuad*>(scratch + layout.block);
-  for (int32_t i = 0; i < g.c; ++i)
-    pad_row[i] = j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point);
-  for (int32_t kx = 1; kx < g.k_w; ++kx) CopyBytes(pad_row + kx * g.c, pad_row, g.c);
-
-  Pixel start;  // pixel_begin as (b, oy, ox): the only divisions
-  {
-    const int64_t t = pixel_begin / g.out_w;
-    start.ox = static_cast<int32_t>(pixel_begin % g.out_w);
-    start.oy = static_cast<int32_t>(t % g.out_h), start.b = static_cast<int32_t>(t / g.out_h);
-  }
-  for (int32_t c0 = 0; c0 < j.out_c; c0 += kChannelBlock) {
-    const int32_t cb = j.out_c - c0 < kChannelBlock ? j.out_c - c0 : kChannelBlock;
-    PrepareQuads(j, g.depth, c0, cb, lanes, quads);
-    const int8_t* w = j.filter + int64_t{c0} * g.depth;
-    Pixel px = start;
-    for (int64_t p = pixel_begin; p < pixel_end; p += 2) {
-      const bool two = p + 1 < pixel_end;
-      const int8_t* a0 = Window(g, px, pad_row, rows);
-      px.Next(g);
-      const int8_t* a1 = nullptr;
-      if (two) {
-        a1 = Window(g, px, pad_row, rows + stride);
-        px.Next(g);
-      }
-      if (!two)
-        g.tail > 0 ? DotBlock1<true>(a0, w, cb, g, acc0) : DotBlock1<false>(a0, w, cb, g, acc0);
-      else if (g.tail > 0)
-        DotBlock<true>(a0, a1, w, cb, g, acc0, acc1);
-      else
-        DotBlock<false>(a0, a1, w, cb, g, acc0, acc1);
-      const int64_t offset0 = p * j.out_c + c0;
-      epilogue(j, quads, cb, acc0, two ? acc1 : acc0, offset0, two ? offset0 + j.out_c : offset0);
-    }
-  }
+void Conv2dS8Helium(const ConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch) {
+  RunHeliumConv<HeliumS8>(job, pixel_begin, pixel_end, scratch);
 }
 
 }  // namespace sqhoi::simd
