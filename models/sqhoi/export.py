@@ -3,6 +3,7 @@
 
   /usr/bin/python3 models/sqhoi/export.py --config models/configs/edge.json --random-init --seed 1 --out DIR
   ... --state-dict trained.pt --out DIR        (torch.save'd state_dict or a .safetensors file)
+  ... --state-dict DIR/model.safetensors --out DIR2 --f16   (the same checkpoint at half the size, F16)
   ... --fixtures DIR [--temporal-only] [--hand-fixture FILE]
 Formats: docs/formats.md. Same arguments -> byte-identical files.
 """
@@ -48,11 +49,20 @@ def load_tensors(model, state, source):
         raise SystemExit(f"export: {source}: missing tensors {missing[:5]}, unexpected {result.unexpected_keys[:5]}")
 
 
-def write_checkpoint(model, out_dir, config_path):
+F16_MAX = 65504.0
+
+
+def write_checkpoint(model, out_dir, config_path, f16=False):
+    """f16: every tensor rounded to F16 (half the size; codegen widens it back exactly), refused beyond F16's range."""
     state = exported_state(model)
     for name, t in state.items():
         if not torch.isfinite(t).all():
             raise SystemExit(f"export: tensor '{name}' has non-finite values; nothing written")
+        if f16 and t.numel() and float(t.abs().max()) > F16_MAX:
+            raise SystemExit(f"export: tensor '{name}' has |values| up to {float(t.abs().max())}, beyond F16's "
+                             f"{F16_MAX}; nothing written")
+    if f16:
+        state = {k: v.half() for k, v in state.items()}
     os.makedirs(out_dir, exist_ok=True)
     safetensors_io.write(os.path.join(out_dir, "model.safetensors"), state)
     with open(config_path, "rb") as src, open(os.path.join(out_dir, "config.json"), "wb") as dst:
@@ -77,6 +87,7 @@ def parse(argv):
     src.add_argument("--state-dict", help="trained weights: torch.save'd state_dict or .safetensors")
     p.add_argument("--seed", type=int, default=1, help="seed for --random-init (default 1)")
     p.add_argument("--out", help="write DIR/model.safetensors and DIR/config.json")
+    p.add_argument("--f16", action="store_true", help="write the checkpoint's tensors as F16 (half the size)")
     p.add_argument("--fixtures", help="write golden fixtures (golden.safetensors, manifest.json, config.json) to DIR")
     p.add_argument("--fixture-seed", type=int, default=7, help="seed of the fixture input clips (default 7)")
     p.add_argument("--temporal-only", action="store_true",
@@ -97,7 +108,7 @@ def main(argv=None):
     model = build(args)
     source = f"--random-init --seed {args.seed}" if args.random_init else f"--state-dict {args.state_dict}"
     if args.out:
-        write_checkpoint(model, args.out, args.config)
+        write_checkpoint(model, args.out, args.config, args.f16)
     if args.fixtures:
         note = f"export.py --config {os.path.basename(args.config)} {source}"
         fixtures.write_golden(model, args.fixtures, args.fixture_seed, args.config, args.temporal_only,

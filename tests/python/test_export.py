@@ -86,6 +86,23 @@ class ExportTest(unittest.TestCase):
             self.assertEqual(back[name].dtype, np.float32, name)
             self.assertTrue(np.array_equal(back[name], v.astype(np.float16).astype(np.float32)), name)
 
+    def test_f16_export_rounds_every_tensor_and_refuses_values_beyond_f16(self):
+        a = self.export("a", "--random-init", "--seed", "5")
+        h = self.export("h", "--state-dict", os.path.join(a, "model.safetensors"), "--f16")
+        full, half = (safetensors_io.read(os.path.join(d, "model.safetensors")) for d in (a, h))
+        self.assertEqual(sorted(half), sorted(full))
+        for name, v in full.items():
+            self.assertEqual(half[name].dtype, np.float16, name)
+            self.assertTrue(np.array_equal(half[name], v.astype(np.float16)), name)
+        big = dict(full)
+        big["noun_head.bias"] = np.full(8, 7e4, np.float32)
+        path = os.path.join(self.dir, "big.safetensors")
+        safetensors_io.write(path, big)
+        with self.assertRaises(SystemExit) as ctx:
+            self.export("big", "--state-dict", path, "--f16")
+        self.assertIn("noun_head.bias", str(ctx.exception))
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "big", "model.safetensors")))
+
     def test_bad_state_dicts_are_rejected_with_the_tensor_named(self):
         a = self.export("a", "--random-init")
         tensors = dict(safetensors_io.read(os.path.join(a, "model.safetensors")))
