@@ -32,7 +32,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vnni;-Wno-maybe-uninitialized;-Wno-uninitialized")
   target_compile_definitions(sqhoi_kernels PRIVATE SQHOI_X86_KERNELS=1)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
-  set(neon_sources conv2d/conv2d_s8_neondot.cpp conv2d/conv2d_s16_neon.cpp matmul/matmul_s8_s16_neon.cpp
+  set(neon_sources conv2d/conv2d_s8_neondot.cpp conv2d/conv2d_s8_neondot_packed.cpp conv2d/conv2d_s16_neon.cpp matmul/matmul_s8_s16_neon.cpp
     softmax/softmax_s32_neon.cpp layernorm/layernorm_neon.cpp elementwise/add_s8_s16_neon.cpp
     elementwise/elementwise_s8_s16_neon.cpp pool/pool_s8_s16_neon.cpp)
   target_sources(sqhoi_kernels PRIVATE ${neon_sources})

@@ -57,9 +57,10 @@ inline constexpr int16_t kNoTensor = -1;
 // row-major as its shape. kVnni16x4: the AVX-512 VNNI packed layout of
 // kernels::PackConv2dFilter (a conv [O, KH, KW, C], a linear [N, K] as the
 // 1x1 filter [N, 1, 1, K]): [ceil(O/16)][ceil(K/4)][16][4] int8, then int32
-// bias_corr[ceil(O/16)*16]; bytes = kernels::PackedConv2dFilterBytes. Which
-// ops get which layout: runtime/target.hpp.
-enum class WeightLayout : uint8_t { kPlain, kVnni16x4 };
+// bias_corr[ceil(O/16)*16]; bytes = kernels::PackedConv2dFilterBytes.
+// kNeonDot16x4: the same bytes for the NEON sdot microkernel, its bias_corr
+// without VNNI's +128. Which ops get which layout: runtime/target.hpp.
+enum class WeightLayout : uint8_t { kPlain, kVnni16x4, kNeonDot16x4 };
 
 // The kernels a package was built for (sqhoi-codegen --target; names, ISAs
 // and layouts in runtime/target.hpp).

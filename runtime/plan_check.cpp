@@ -72,7 +72,7 @@ Status CheckAct(const ActRange& a, DType output, const char* what) {
 // Weights in a packed layout: the plan's target's layout, int8 in the blob,
 // 64-byte aligned, exactly the layout's bytes for the shape.
 Status CheckPackedTensor(const Plan& p, const TensorDesc& t) {
-  if (t.layout != WeightLayout::kVnni16x4) return Invalid("plan: tensor layout unknown", 0, static_cast<int64_t>(t.layout));
+  if (t.layout != WeightLayout::kVnni16x4 && t.layout != WeightLayout::kNeonDot16x4) return Invalid("plan: tensor layout unknown", 0, static_cast<int64_t>(t.layout));
   const TargetInfo* target = FindTarget(p.target);
   if (target == nullptr || target->int8_input_layout != t.layout)
     return Invalid("plan: packed weights in a layout the plan's target does not use",

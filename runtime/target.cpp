@@ -8,6 +8,7 @@ kernels::KernelVariant LayoutVariant(WeightLayout layout) {
   switch (layout) {
     case WeightLayout::kPlain: return kernels::KernelVariant::kScalar;
     case WeightLayout::kVnni16x4: return kernels::KernelVariant::kAvx512Vnni;
+    case WeightLayout::kNeonDot16x4: return kernels::KernelVariant::kNeonDot;
   }
   return kernels::KernelVariant::kScalar;
 }
@@ -18,7 +19,7 @@ Shape WeightsAsFilter(const Shape& weights) {
 
 int64_t WeightLayoutBytes(WeightLayout layout, const Shape& weights) {
   if (layout == WeightLayout::kPlain) return weights.elements();
-  if (layout != WeightLayout::kVnni16x4) return 0;
+  if (layout != WeightLayout::kVnni16x4 && layout != WeightLayout::kNeonDot16x4) return 0;
   return kernels::PackedConv2dFilterBytes(LayoutVariant(layout), WeightsAsFilter(weights));
 }
 

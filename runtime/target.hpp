@@ -45,7 +45,8 @@ inline constexpr TargetInfo kTargets[] = {
      WeightLayout::kVnni16x4,
      "runtime: package target x86-avx512vnni needs AVX-512 VNNI (F, DQ, BW, VL, VNNI), which this CPU or build lacks"},
     {Target::kAarch64DotProd, "kAarch64DotProd", "aarch64-dotprod", kernels::KernelVariant::kNeonDot,
-     VariantBit(kernels::KernelVariant::kScalar) | VariantBit(kernels::KernelVariant::kNeonDot), WeightLayout::kPlain,
+     VariantBit(kernels::KernelVariant::kScalar) | VariantBit(kernels::KernelVariant::kNeonDot),
+     WeightLayout::kNeonDot16x4,
      "runtime: package target aarch64-dotprod needs the Armv8.2 dot product (ASIMDDP), which this CPU or build lacks"},
     {Target::kCortexM55, "kCortexM55", "cortex-m55", kernels::KernelVariant::kHelium,
      VariantBit(kernels::KernelVariant::kScalar) | VariantBit(kernels::KernelVariant::kHelium), WeightLayout::kPlain,
@@ -59,11 +60,12 @@ constexpr const TargetInfo* FindTarget(Target target) {
   return nullptr;
 }
 
-// How generated code and reports name a layout: "kPlain", "kVnni16x4".
+// How generated code and reports name a layout: "kPlain", "kVnni16x4", "kNeonDot16x4".
 constexpr const char* WeightLayoutEnumerator(WeightLayout layout) {
   switch (layout) {
     case WeightLayout::kPlain: return "kPlain";
     case WeightLayout::kVnni16x4: return "kVnni16x4";
+    case WeightLayout::kNeonDot16x4: return "kNeonDot16x4";
   }
   return "?";
 }

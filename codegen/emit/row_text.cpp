@@ -57,7 +57,7 @@ std::string CppText(OpKind k) {
 }
 
 std::string CppText(WeightLayout layout) {
-  if (layout != WeightLayout::kPlain && layout != WeightLayout::kVnni16x4) throw std::runtime_error("emit: layout unknown");
+  if (layout != WeightLayout::kPlain && layout != WeightLayout::kVnni16x4 && layout != WeightLayout::kNeonDot16x4) throw std::runtime_error("emit: layout unknown");
   return std::string("sqhoi::WeightLayout::") + WeightLayoutEnumerator(layout);
 }
 

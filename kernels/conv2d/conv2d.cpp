@@ -189,20 +189,20 @@ SQHOI_CONV2D_TYPES(SQHOI_CONV2D_DEFINE)
 
 namespace {
 
-struct VnniPackedSize {
+struct PackedSize {
   int64_t blocks = 0, steps = 0;
   int64_t WeightBytes() const { return blocks * steps * simd::kPackLanes * simd::kPackDepthStep; }
   int64_t Bytes() const { return WeightBytes() + blocks * simd::kPackLanes * int64_t{sizeof(int32_t)}; }
 };
 
-VnniPackedSize VnniSize(const Shape& filter) {
+PackedSize PackedSizeOf(const Shape& filter) {
   const int64_t depth = int64_t{filter[1]} * filter[2] * filter[3];
   return {(filter[0] + simd::kPackLanes - 1) / simd::kPackLanes,
           (depth + simd::kPackDepthStep - 1) / simd::kPackDepthStep};
 }
 
 // [block][step][lane][4] <- filter[block * 16 + lane][step * 4 + byte], zero-padded.
-void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const VnniPackedSize& size, int8_t* out) {
+void PackWeights16x4(const int8_t* filter, int32_t out_c, int64_t depth, const PackedSize& size, int8_t* out) {
   for (int64_t b = 0; b < size.blocks; ++b)
     for (int64_t s = 0; s < size.steps; ++s)
       for (int32_t lane = 0; lane < simd::kPackLanes; ++lane)
@@ -212,12 +212,22 @@ void PackVnniWeights(const int8_t* filter, int32_t out_c, int64_t depth, const V
         }
 }
 
+// The variants with a packed layout: both [block][step][16][4] with bias_corr.
+bool HasPackedLayout(KernelVariant variant) {
+  return variant == KernelVariant::kAvx512Vnni || variant == KernelVariant::kNeonDot;
+}
+
+// What bias_corr takes out per unit of sum w: VNNI runs x + 128 (u8), sdot the raw x.
+int64_t PackedCorrectionFactor(KernelVariant variant, int32_t input_zero_point) {
+  return (variant == KernelVariant::kAvx512Vnni ? 128 : 0) + int64_t{input_zero_point};
+}
+
 }  // namespace
 
 int64_t PackedConv2dFilterBytes(KernelVariant variant, const Shape& filter) {
-  if (variant != KernelVariant::kAvx512Vnni || !ValidFilterShape(filter)) return 0;
+  if (!HasPackedLayout(variant) || !ValidFilterShape(filter)) return 0;
   if (FilterDepth(filter) > simd::kMaxDepth) return 0;  // deeper filters have no packed microkernel
-  return VnniSize(filter).Bytes();
+  return PackedSizeOf(filter).Bytes();
 }
 
 Status PackedConv2dFilterAt(KernelVariant variant, const Shape& filter, TensorView<const int32_t> bias,
@@ -232,15 +242,16 @@ Status PackedConv2dFilterAt(KernelVariant variant, const Shape& filter, TensorVi
     return Status::Error(StatusCode::kInvalidArgument, "PackedConv2dFilterAt: packed bytes null or not 64-byte aligned");
   const int8_t* weights = static_cast<const int8_t*>(packed);
   *out = PackedConv2dFilter{variant, {nullptr, filter}, bias, input_zero_point, weights,
-                            reinterpret_cast<const int32_t*>(weights + VnniSize(filter).WeightBytes())};
+                            reinterpret_cast<const int32_t*>(weights + PackedSizeOf(filter).WeightBytes())};
   return Status::Ok();
 }
 
-// The layout fixes the variant: VNNI is detection's first choice, so the
-// cached best variant says whether this CPU has it (no cpuid per call).
+// The layout fixes the variant: VNNI (x86) and NEON dot (aarch64) are
+// detection's first choice, so the cached best variant says whether this CPU
+// has it (no cpuid per call).
 bool PackedConv2dFilterRunsHere(const PackedConv2dFilter& filter) {
-  return filter.weights != nullptr && filter.variant == KernelVariant::kAvx512Vnni &&
-         BestKernelVariant() == KernelVariant::kAvx512Vnni && FilterDepth(filter.filter.shape) <= simd::kMaxDepth;
+  return filter.weights != nullptr && HasPackedLayout(filter.variant) && BestKernelVariant() == filter.variant &&
+         FilterDepth(filter.filter.shape) <= simd::kMaxDepth;
 }
 
 Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, TensorView<const int32_t> bias,
@@ -263,10 +274,10 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
                          bytes, buffer_bytes);
   const int32_t out_c = filter.shape[0];
   const int64_t depth = int64_t{filter.shape[1]} * filter.shape[2] * filter.shape[3];
-  const VnniPackedSize size = VnniSize(filter.shape);
+  const PackedSize size = PackedSizeOf(filter.shape);
   int8_t* weights = static_cast<int8_t*>(buffer);
   int32_t* bias_corr = reinterpret_cast<int32_t*>(weights + size.WeightBytes());
-  const int64_t factor = 128 + int64_t{input_zero_point};  // activations run as x + 128
+  const int64_t factor = PackedCorrectionFactor(variant, input_zero_point);
   for (int64_t c = 0; c < size.blocks * simd::kPackLanes; ++c) {
     int64_t corr = 0;
     if (c < out_c) {
@@ -276,11 +287,11 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
     }
     // Within int32 whenever the conv's accumulator bound holds (checked per call).
     if (corr < INT32_MIN || corr > INT32_MAX)
-      return Status::Error(StatusCode::kUnsupported, "PackConv2dFilter: bias - (128 + zp_in) * sum w outside int32",
+      return Status::Error(StatusCode::kUnsupported, "PackConv2dFilter: bias - factor * sum w outside int32",
                            INT32_MAX, corr);
     bias_corr[c] = static_cast<int32_t>(corr);
   }
-  PackVnniWeights(filter.data, out_c, depth, size, weights);
+  PackWeights16x4(filter.data, out_c, depth, size, weights);
   packed->weights = weights;
   packed->bias_corr = bias_corr;
   return Status::Ok();
@@ -288,14 +299,17 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
 
 namespace {
 
-int64_t PackedTaskScratchBytes(const Shape& filter, int64_t pixels) {
+int64_t PackedTaskScratchBytes(KernelVariant variant, const Shape& filter, int64_t pixels) {
+  if (variant == KernelVariant::kNeonDot)  // whatever the pixel count
+    return simd::NeonPackedConvScratch(filter[1], filter[2], filter[3], filter[0]).bytes;
   return simd::PackedConvScratch(static_cast<int32_t>(FilterDepth(filter)), filter[3], filter[0], pixels).bytes;
 }
 
-// The VNNI packed microkernel for an int8 input (int8 or int16 output: the 16x8
-// stem) wherever the CPU has VNNI, whatever variant is active; int16 inputs
-// have no packed layout yet and run the unpacked variants on the original
-// filter, as does a CPU without VNNI (no original filter: kUnsupported).
+// The packed microkernel (VNNI on x86, NEON dot on aarch64) for an int8
+// input (int8 or int16 output: the 16x8 stem) wherever the CPU has the
+// layout's variant, whatever variant is active; int16 inputs have no packed
+// layout yet and run the unpacked variants on the original filter, as does a
+// CPU without it (no original filter: kUnsupported).
 template <typename TIn, typename TOut>
 Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, const Conv2dQuant& quant,
                       TensorView<const TIn> input, const PackedConv2dFilter& filter,
@@ -303,7 +317,7 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
   if (quant.input_zero_point != filter.input_zero_point)
     return Status::Error(StatusCode::kInvalidArgument, "conv2d packed: input zero point differs from the packed one",
                          filter.input_zero_point, quant.input_zero_point);
-#if defined(SQHOI_X86_KERNELS)
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
   if constexpr (sizeof(TIn) == 1) {
     if (PackedConv2dFilterRunsHere(filter)) {
       // An int8 input's validation reads the filter's shape and only its data pointer's nullness.
@@ -314,12 +328,20 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
       job.weights = filter.weights;
       job.bias_corr = filter.bias_corr;
       PixelTasks tasks;
-      tasks.packed = simd::Conv2dAvx512VnniPacked, tasks.packed_job = &job;
-      NoteRan(KernelVariant::kAvx512Vnni);
+#if defined(SQHOI_X86_KERNELS)
+      tasks.packed = simd::Conv2dAvx512VnniPacked;
+      constexpr int64_t kTile = simd::kPackTilePixels;
+#else
+      tasks.packed = simd::Conv2dNeonDotPacked;
+      constexpr int64_t kTile = simd::kNeonPackTilePixels;
+#endif
+      tasks.packed_job = &job;
+      NoteRan(filter.variant);
       const Shape& f = filter.filter.shape;
+      const KernelVariant v = filter.variant;
       return RunOverPixels(context, int64_t{output.shape[0]} * output.shape[1] * output.shape[2],
-                           simd::kPackTilePixels,  // ranges stay whole microkernel tiles
-                           [&f](int64_t pixels) { return PackedTaskScratchBytes(f, pixels); },
+                           kTile,  // ranges stay whole microkernel tiles
+                           [&f, v](int64_t pixels) { return PackedTaskScratchBytes(v, f, pixels); },
                            "conv2d packed: scratch smaller than Conv2dPackedScratchBytes", tasks);
     }
   }
@@ -335,10 +357,12 @@ Status Conv2dPackedOn(const KernelContext& context, const Conv2dParams& params, 
 int64_t Conv2dPackedScratchBytes(const Shape& filter, const Shape& output, ActivationType input,
                                  KernelVariant variant) {
   const int64_t unpacked = Conv2dScratchBytes(filter, input, variant);
-  if (variant != KernelVariant::kAvx512Vnni || input != ActivationType::kInt8 || !ValidFilterShape(filter) ||
+  if (!HasPackedLayout(variant) || input != ActivationType::kInt8 || !ValidFilterShape(filter) ||
       FilterDepth(filter) > simd::kMaxDepth || output.rank != 4)
     return unpacked;
-  const int64_t packed = PackedTaskScratchBytes(filter, int64_t{output[0]} * output[1] * output[2]);
+  const int64_t packed = PackedTaskScratchBytes(variant, filter, int64_t{output[0]} * output[1] * output[2]);
+  // kNeonDot active means the CPU has it, so a kNeonDot-packed call runs packed.
+  if (variant == KernelVariant::kNeonDot) return packed;
   return packed > unpacked ? packed : unpacked;
 }
 

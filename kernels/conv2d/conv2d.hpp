@@ -6,7 +6,7 @@
 //
 // Variants (this folder): conv2d_s8_{avx512vnni,avx2,neondot}.cpp for int8
 // inputs, conv2d_s16_{avx512vnni,avx2,neon}.cpp for int16 inputs (16x8),
-// conv2d_s8_avx512vnni_packed.cpp over a PackedConv2dFilter; all for
+// conv2d_s8_{avx512vnni,neondot}_packed.cpp over a PackedConv2dFilter; all for
 // K = K_h*K_w*C_in <= 4608 (larger depths run the reference). Their working
 // buffers are the context's scratch: Conv2dScratchBytes per task.
 #pragma once
@@ -46,10 +46,12 @@ SQHOI_CONV2D_TYPES(SQHOI_CONV2D_DECLARE)
 
 // ---- Packed convolution filters --------------------------------------------
 // A Conv2d filter laid out ahead of time for one variant's microkernel, with
-// the input zero point and bias folded in. Today only kAvx512Vnni has a
-// packed layout: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output channels
-// x 4 depth bytes per 64-byte vector, zero-padded) followed by int32
-// bias_corr[ceil(C_out/16)*16] = bias - (128 + zp_in) * sum w. The layout
+// the input zero point and bias folded in. kAvx512Vnni and kNeonDot have
+// one, the same bytes: [ceil(C_out/16)][ceil(K/4)][16][4] int8 (16 output
+// channels x 4 depth bytes, zero-padded: one 64-byte VNNI vector, four
+// 16-byte NEON vectors for lane-indexed sdot) followed by int32
+// bias_corr[ceil(C_out/16)*16] = bias - f * sum w, f = 128 + zp_in for VNNI
+// (it runs x + 128) and zp_in for NEON (sdot takes the raw x). The layout
 // fixes the variant: a packed filter runs its microkernel wherever the CPU
 // has it, whatever ActiveKernelVariant() says; elsewhere the original filter
 // it points to (if any) runs on the active variant.
@@ -86,8 +88,10 @@ Status PackConv2dFilter(KernelVariant variant, TensorView<const int8_t> filter, 
                         int32_t input_zero_point, void* buffer, int64_t buffer_bytes, PackedConv2dFilter* packed);
 
 // Scratch bytes one task of Conv2dPacked needs on `variant` over an output
-// of `output` (NHWC) pixels: the packed microkernel's (kAvx512Vnni, int8
-// input) or else Conv2d's, as the call may run either.
+// of `output` (NHWC) pixels: for kAvx512Vnni (int8 input) the larger of
+// the packed microkernel's and Conv2d's, as the call may run either; for
+// kNeonDot (int8 input) the packed one's (active, it is on this CPU, so a
+// filter in its layout runs packed); else Conv2d's.
 int64_t Conv2dPackedScratchBytes(const Shape& filter, const Shape& output, ActivationType input,
                                  KernelVariant variant);
 

@@ -151,13 +151,53 @@ constexpr PackedConvScratchLayout PackedConvScratch(int32_t depth, int32_t in_c,
 struct PackedConvJob {
   ConvJob conv;                        // conv.filter and conv.bias are not read
   const int8_t* weights = nullptr;     // [ceil(out_c/16)][ceil(K/4)][16][4]
-  const int32_t* bias_corr = nullptr;  // [ceil(out_c/16)*16]: bias - (128 + zp_in) * sum w
+  const int32_t* bias_corr = nullptr;  // [ceil(out_c/16)*16]: bias - (128 + zp_in) * sum w (NEON: zp_in * sum w)
 };
+
+// The NEON dot-product packed layout (PackConv2dFilter for kNeonDot) is the
+// same [ceil(out_c/16)][ceil(K/4)][16][4] bytes (one 16-byte vector = 4
+// channels x 4 depth bytes, the operand of a lane-indexed sdot) followed by
+// bias_corr = bias - zp_in * sum w (sdot takes the raw int8 x).
+inline constexpr int32_t kNeonPackTilePixels = 4;  // 4 pixels x 16 channels = 16 accumulators
+
+namespace {
+
+// One task's scratch of Conv2dNeonDotPacked, whatever its pixel count: the
+// pad pixel, the per-tap input offsets and one tile's window pointers
+// (C_in % 4 == 0: windows are read in place), else 4 gathered windows (K
+// zero-padded to 16); then the per-channel requantization constants
+// (multiplier, left shift, -right shift; C_out rounded to 16) and one tile
+// of output staging for a channel tail.
+struct NeonPackedConvScratchLayout {
+  int64_t row_stride = 0, channels = 0;
+  int64_t pad_pixel = 0, offsets = 0, pointers = 0, rows = 0, constants = 0, staging = 0, bytes = 0;
+};
+
+constexpr NeonPackedConvScratchLayout NeonPackedConvScratch(int32_t k_h, int32_t k_w, int32_t in_c, int32_t out_c) {
+  NeonPackedConvScratchLayout l;
+  const int64_t taps = int64_t{k_h} * k_w, depth = taps * in_c;
+  const bool in_place = in_c % 4 == 0;
+  l.row_stride = in_place ? 0 : (depth + 15) / 16 * 16;
+  l.channels = (int64_t{out_c} + 15) / 16 * 16;
+  l.pad_pixel = 0;
+  l.offsets = RoundUpTo64(in_c);
+  l.pointers = l.offsets + RoundUpTo64(in_place ? 8 * taps : 0);
+  l.rows = l.pointers + RoundUpTo64(in_place ? 8 * taps * kNeonPackTilePixels : 8 * kNeonPackTilePixels);
+  l.constants = l.rows + RoundUpTo64(kNeonPackTilePixels * l.row_stride);
+  l.staging = l.constants + RoundUpTo64(3 * 4 * l.channels);
+  l.bytes = l.staging + 64;
+  return l;
+}
+
+}  // namespace
 
 // Output pixels (flat index over batch, row, column) [pixel_begin, pixel_end)
 // of a packed job; disjoint ranges may run on different threads, each with
 // its own `scratch` of PackedConvScratch(K, C_in, C_out, its pixel count).bytes.
 void Conv2dAvx512VnniPacked(const PackedConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
+// The same contract for the kNeonDot layout (bias_corr = bias - zp_in * sum w),
+// any range of pixels, scratch of NeonPackedConvScratch(...).bytes.
+void Conv2dNeonDotPacked(const PackedConvJob& job, int64_t pixel_begin, int64_t pixel_end, uint8_t* scratch);
 
 // Each variant computes exactly sqhoi::ref::Conv2d on a job that passed
 // ref::ValidateConv2d and has K <= kMaxDepth, for the output pixels (flat

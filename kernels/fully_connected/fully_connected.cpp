@@ -62,8 +62,14 @@ SQHOI_FULLY_CONNECTED_TYPES(SQHOI_FULLY_CONNECTED_DEFINE)
 
 int64_t FullyConnectedPackedScratchBytes(const Shape& input, const Shape& weights, KernelVariant variant) {
   const int64_t unpacked = FullyConnectedScratchBytes(weights, ActivationType::kInt8, variant);
-  if (variant != KernelVariant::kAvx512Vnni || input.rank != 2 || unpacked == 0) return unpacked;
-  const int64_t packed = simd::PackedConvScratch(weights[1], weights[1], weights[0], input[0]).bytes;
+  if (input.rank != 2 || unpacked == 0) return unpacked;
+  int64_t packed = 0;
+  if (variant == KernelVariant::kAvx512Vnni)
+    packed = simd::PackedConvScratch(weights[1], weights[1], weights[0], input[0]).bytes;
+  else if (variant == KernelVariant::kNeonDot)
+    packed = simd::NeonPackedConvScratch(1, 1, weights[1], weights[0]).bytes;
+  else
+    return unpacked;
   return packed > unpacked ? packed : unpacked;
 }
 
@@ -82,12 +88,17 @@ Status FullyConnectedPackedOn(const KernelContext& context, const FullyConnected
                          "fully connected packed: input zero point differs from the packed one", weights.input_zero_point,
                          quant.input_zero_point);
   const TensorView<const int8_t> weights2d{weights.filter.data, MakeShape(f[0], f[3])};
-#if defined(SQHOI_X86_KERNELS)
+#if defined(SQHOI_X86_KERNELS) || defined(SQHOI_NEON_KERNELS)
   if (PackedConv2dFilterRunsHere(weights)) {
     // Validation reads the weights' shape and only their data pointer's nullness.
     const TensorView<const int8_t> shape_only{weights.weights, weights2d.shape};
     SQHOI_RETURN_IF_ERROR(ref::ValidateFullyConnected(params, quant, input, shape_only, weights.bias, output));
-    SQHOI_RETURN_IF_ERROR(CheckScratch(context, simd::PackedConvScratch(f[3], f[3], f[0], input.shape[0]).bytes,
+#if defined(SQHOI_X86_KERNELS)
+    const int64_t scratch = simd::PackedConvScratch(f[3], f[3], f[0], input.shape[0]).bytes;
+#else
+    const int64_t scratch = simd::NeonPackedConvScratch(1, 1, f[3], f[0]).bytes;
+#endif
+    SQHOI_RETURN_IF_ERROR(CheckScratch(context, scratch,
                                        "fully connected packed: scratch smaller than FullyConnectedPackedScratchBytes"));
     simd::PackedConvJob job;  // a 1x1 convolution over a [1][1][M][K] input
     job.conv.input = input.data;
@@ -103,8 +114,12 @@ Status FullyConnectedPackedOn(const KernelContext& context, const FullyConnected
       job.conv.output16 = output.data;  // an int16 head
     job.weights = weights.weights;
     job.bias_corr = weights.bias_corr;
-    NoteRan(KernelVariant::kAvx512Vnni);
+    NoteRan(weights.variant);
+#if defined(SQHOI_X86_KERNELS)
     simd::Conv2dAvx512VnniPacked(job, 0, input.shape[0], static_cast<uint8_t*>(context.scratch));
+#else
+    simd::Conv2dNeonDotPacked(job, 0, input.shape[0], static_cast<uint8_t*>(context.scratch));
+#endif
     return Status::Ok();
   }
 #endif

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -498,19 +499,21 @@ TEST_P(Variant, Conv2dPackedAcrossSuperTilesChannelGroupsAndThreadCounts) {
 
 // A filter packed for AVX-512 VNNI still gives the reference bits when
 // another variant is active: the layout fixes the variant, so it runs the
-// packed microkernel where the CPU has VNNI, else the original filter.
+// packed microkernel where the CPU has it (VNNI, NEON dot), else the original filter.
 TEST_P(Variant, Conv2dPackedForAnotherVariantFallsBackToTheOriginalFilter) {
   std::mt19937_64 rng(79);
   ConvCase c;
   c.h = 7, c.w = 6, c.cin = 33, c.cout = 20, c.kh = c.kw = 3, c.pad = {1, 1, 1, 1};
   FillData(rng, c);
-  const PackedFilter pf = PackFilter(c, KernelVariant::kAvx512Vnni);
-  ASSERT_TRUE(pf.status.ok()) << pf.status.message;
-  EXPECT_NE(pf.packed.weights, nullptr);
   std::vector<int8_t> want, got;
   ASSERT_TRUE(CallConv(c, want, RefConv2d).ok());
-  ASSERT_TRUE(CallConvPacked(c, pf.packed, got, nullptr).ok());
-  ExpectSameOutput(want, got, c, "Conv2dPacked (VNNI layout)");
+  for (const KernelVariant layout : {KernelVariant::kAvx512Vnni, KernelVariant::kNeonDot}) {
+    const PackedFilter pf = PackFilter(c, layout);
+    ASSERT_TRUE(pf.status.ok()) << pf.status.message;
+    EXPECT_NE(pf.packed.weights, nullptr);
+    ASSERT_TRUE(CallConvPacked(c, pf.packed, got, nullptr).ok());
+    ExpectSameOutput(want, got, c, layout == KernelVariant::kNeonDot ? "Conv2dPacked (NEON layout)" : "Conv2dPacked (VNNI layout)");
+  }
 }
 
 TEST(PackConv2dFilter, LayoutSizeAndErrorsNameWhatIsWrong) {
@@ -535,6 +538,15 @@ TEST(PackConv2dFilter, LayoutSizeAndErrorsNameWhatIsWrong) {
   for (int k = 0; k < 45; ++k) sum_w += filter[5 * 45 + k];
   EXPECT_EQ(packed.bias_corr[5], 1000 - (128 - 5) * sum_w);
   EXPECT_EQ(packed.bias_corr[20], 0);
+  // The NEON dot layout: the same bytes, bias_corr without the + 128 (sdot takes the raw x).
+  EXPECT_EQ(PackedConv2dFilterBytes(KernelVariant::kNeonDot, shape), 2 * 12 * 64 + 2 * 16 * 4);
+  alignas(64) static uint8_t neon[4096];
+  PackedConv2dFilter packed_neon;
+  ASSERT_TRUE(PackConv2dFilter(KernelVariant::kNeonDot, {filter.data(), shape}, {bias.data(), MakeShape(17)}, -5,
+                               neon, sizeof(neon), &packed_neon).ok());
+  EXPECT_EQ(std::memcmp(packed_neon.weights, packed.weights, 2 * 12 * 64), 0);
+  EXPECT_EQ(packed_neon.bias_corr[5], 1000 - (-5) * sum_w);
+  EXPECT_EQ(packed_neon.bias_corr[20], 0);
 
   const Status small = PackConv2dFilter(KernelVariant::kAvx512Vnni, {filter.data(), shape}, {bias.data(), MakeShape(17)},
                                         0, buffer, 100, &packed);
