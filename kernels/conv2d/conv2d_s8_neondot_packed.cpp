@@ -33,23 +33,60 @@ namespace {
 
 constexpr int kTile = kNeonPackTilePixels;
 
-using Acc = int32x4_t[kTile][4];
+// The microkernel is inline assembly: as intrinsics GCC 12 kept the 16
+// weight vectors of a chunk live at once, spilling accumulators to the stack
+// (measured: 2x the instructions). Registers: v16-v31 the accumulators
+// (v16 + 4P + I = pixel P, channels 4I..4I+3), v0-v3 the 4 pixels'
+// activations, v4-v7 weights, x9-x12 the 4 pixels' read pointers.
+#define SQHOI_SDOT4(W, R0, R1, R2, R3, L)            \
+  "sdot v" #R0 ".4s, " #W ".16b, v0.4b[" #L "]\n" \
+  "sdot v" #R1 ".4s, " #W ".16b, v1.4b[" #L "]\n" \
+  "sdot v" #R2 ".4s, " #W ".16b, v2.4b[" #L "]\n" \
+  "sdot v" #R3 ".4s, " #W ".16b, v3.4b[" #L "]\n"
+// Depth step L (bytes 4L..4L+3 of each pixel's vector) x 16 channels.
+#define SQHOI_STEP(L)                                                                            \
+  "ldp q4, q5, [%[w]], #32\n" SQHOI_SDOT4(v4, 16, 20, 24, 28, L) SQHOI_SDOT4(v5, 17, 21, 25, 29, L) \
+  "ldp q6, q7, [%[w]], #32\n" SQHOI_SDOT4(v6, 18, 22, 26, 30, L) SQHOI_SDOT4(v7, 19, 23, 27, 31, L)
+// One run per tap: `chunks` 16-byte then `tail` 4-byte depth steps.
+#define SQHOI_RUN                 \
+  "mov w13, %w[chunks]\n"         \
+  "cbz w13, 2f\n"                 \
+  "1:\n"                          \
+  "ldr q0, [x9], #16\n"           \
+  "ldr q1, [x10], #16\n"          \
+  "ldr q2, [x11], #16\n"          \
+  "ldr q3, [x12], #16\n"          \
+  SQHOI_STEP(0) SQHOI_STEP(1) SQHOI_STEP(2) SQHOI_STEP(3) \
+  "subs w13, w13, #1\n"           \
+  "b.ne 1b\n"                     \
+  "2:\n"                          \
+  "mov w13, %w[tail]\n"           \
+  "cbz w13, 4f\n"                 \
+  "3:\n"                          \
+  "ldr s0, [x9], #4\n"            \
+  "ldr s1, [x10], #4\n"           \
+  "ldr s2, [x11], #4\n"           \
+  "ldr s3, [x12], #4\n"           \
+  SQHOI_STEP(0)                   \
+  "subs w13, w13, #1\n"           \
+  "b.ne 3b\n"                     \
+  "4:\n"
+// Accumulators start at the bias (4 x 16 channels) and end in `out` [4][16].
+#define SQHOI_LOAD_BIAS                              \
+  "ld1 {v16.4s, v17.4s, v18.4s, v19.4s}, [%[bias]]\n" \
+  "ld1 {v20.4s, v21.4s, v22.4s, v23.4s}, [%[bias]]\n" \
+  "ld1 {v24.4s, v25.4s, v26.4s, v27.4s}, [%[bias]]\n" \
+  "ld1 {v28.4s, v29.4s, v30.4s, v31.4s}, [%[bias]]\n"
+#define SQHOI_STORE_ACC                                  \
+  "st1 {v16.4s, v17.4s, v18.4s, v19.4s}, [%[out]], #64\n" \
+  "st1 {v20.4s, v21.4s, v22.4s, v23.4s}, [%[out]], #64\n" \
+  "st1 {v24.4s, v25.4s, v26.4s, v27.4s}, [%[out]], #64\n" \
+  "st1 {v28.4s, v29.4s, v30.4s, v31.4s}, [%[out]]\n"
+#define SQHOI_DOT_CLOBBERS                                                                                   \
+  "v0", "v1", "v2", "v3", "v4", "v5", "v6", "v7", "v16", "v17", "v18", "v19", "v20", "v21", "v22", "v23", "v24", \
+      "v25", "v26", "v27", "v28", "v29", "v30", "v31", "x9", "x10", "x11", "x12", "x13", "x14", "cc", "memory"
 
-// Depth step kStep (4 bytes of each pixel's x) against its 4 weight vectors.
-template <int kStep>
-SQHOI_NEON_INLINE void Step(Acc& acc, const int8x16_t x[kTile], const int8_t* w) {
-  const int8x16_t w0 = vld1q_s8(w + 64 * kStep), w1 = vld1q_s8(w + 64 * kStep + 16);
-  const int8x16_t w2 = vld1q_s8(w + 64 * kStep + 32), w3 = vld1q_s8(w + 64 * kStep + 48);
-#pragma GCC unroll 4
-  for (int p = 0; p < kTile; ++p) {
-    acc[p][0] = vdotq_laneq_s32(acc[p][0], w0, x[p], kStep);
-    acc[p][1] = vdotq_laneq_s32(acc[p][1], w1, x[p], kStep);
-    acc[p][2] = vdotq_laneq_s32(acc[p][2], w2, x[p], kStep);
-    acc[p][3] = vdotq_laneq_s32(acc[p][3], w3, x[p], kStep);
-  }
-}
-
-// The 4 windows of a tile: kInPlace taps at base[p] + offsets[t], else at
+// The 4 windows of a tile: in place, taps at base[p] + offsets[t]; else at
 // pointers[t * 4 + p].
 struct Windows {
   const int8_t* base[kTile];
@@ -57,41 +94,45 @@ struct Windows {
   const int8_t* const* pointers;
 };
 
-// acc += windows x weights: `taps` runs of `chunks` 16-byte and `tail` 4-byte
-// depth steps each, the weights of one 16-channel block from w.
+// acc[p][c] = bias[c] + windows x weights (16 channels from w): `taps` runs
+// of `chunks` 16-byte and `tail` 4-byte depth steps each.
 template <bool kInPlace>
-SQHOI_NEON_INLINE void Dot(Acc& acc, const Windows& win, const int8_t* w, int32_t taps, int32_t chunks, int32_t tail) {
-  for (int32_t t = 0; t < taps; ++t) {
-    const int8_t* a[kTile];
-#pragma GCC unroll 4
-    for (int p = 0; p < kTile; ++p) a[p] = kInPlace ? win.base[p] + win.offsets[t] : win.pointers[t * kTile + p];
-    for (int32_t c = 0; c < chunks; ++c) {
-      int8x16_t x[kTile];
-#pragma GCC unroll 4
-      for (int p = 0; p < kTile; ++p) {
-        x[p] = vld1q_s8(a[p]);
-        a[p] += 16;
-      }
-      Step<0>(acc, x, w);
-      Step<1>(acc, x, w);
-      Step<2>(acc, x, w);
-      Step<3>(acc, x, w);
-      w += 256;
-    }
-    for (int32_t c = 0; c < tail; ++c) {
-      int8x16_t x[kTile];
-#pragma GCC unroll 4
-      for (int p = 0; p < kTile; ++p) {
-        int32_t four;
-        std::memcpy(&four, a[p], sizeof(four));
-        x[p] = vreinterpretq_s8_s32(vdupq_n_s32(four));
-        a[p] += 4;
-      }
-      Step<0>(acc, x, w);
-      w += 64;
-    }
+SQHOI_NEON_INLINE void Dot(int32_t* acc, const int32_t* bias, const Windows& win, const int8_t* w, int32_t taps,
+                           int32_t chunks, int32_t tail) {
+  if (kInPlace) {
+    const int64_t* off = win.offsets;
+    asm volatile(SQHOI_LOAD_BIAS
+                 "5:\n"
+                 "ldr x14, [%[off]], #8\n"
+                 "add x9, %[b0], x14\n"
+                 "add x10, %[b1], x14\n"
+                 "add x11, %[b2], x14\n"
+                 "add x12, %[b3], x14\n" SQHOI_RUN
+                 "subs %w[taps], %w[taps], #1\n"
+                 "b.ne 5b\n" SQHOI_STORE_ACC
+                 : [w] "+r"(w), [off] "+r"(off), [taps] "+r"(taps), [out] "+r"(acc)
+                 : [b0] "r"(win.base[0]), [b1] "r"(win.base[1]), [b2] "r"(win.base[2]), [b3] "r"(win.base[3]),
+                   [chunks] "r"(chunks), [tail] "r"(tail), [bias] "r"(bias)
+                 : SQHOI_DOT_CLOBBERS);
+  } else {
+    const int8_t* const* ptrs = win.pointers;
+    asm volatile(SQHOI_LOAD_BIAS
+                 "5:\n"
+                 "ldp x9, x10, [%[ptrs]], #16\n"
+                 "ldp x11, x12, [%[ptrs]], #16\n" SQHOI_RUN
+                 "subs %w[taps], %w[taps], #1\n"
+                 "b.ne 5b\n" SQHOI_STORE_ACC
+                 : [w] "+r"(w), [ptrs] "+r"(ptrs), [taps] "+r"(taps), [out] "+r"(acc)
+                 : [chunks] "r"(chunks), [tail] "r"(tail), [bias] "r"(bias)
+                 : SQHOI_DOT_CLOBBERS);
   }
 }
+#undef SQHOI_DOT_CLOBBERS
+#undef SQHOI_STORE_ACC
+#undef SQHOI_LOAD_BIAS
+#undef SQHOI_RUN
+#undef SQHOI_STEP
+#undef SQHOI_SDOT4
 
 // The job's epilogue scalars, copied once per call (int8 output stores could
 // alias the job, so reading them from it would reload them after each store).
@@ -139,27 +180,36 @@ SQHOI_NEON_INLINE void Store8(int8x16_t v, int8_t* out, int32_t n, int8_t* stagi
   std::memcpy(out, staging, static_cast<size_t>(n));
 }
 
-// Requantizes pixel p's 16 channels from c0 and stores them at pixel `pixel`.
+// The plain case (int8 output, no residual): 16 channels of one pixel with
+// the block's constants in registers; clamp(x + zp) on saturating narrows
+// (saturation keeps the order and every bound is within int8, so the result
+// is the int32 clamp's).
 template <bool kLeft>
-SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32x4_t acc[4], int64_t pixel, int32_t c0) {
+SQHOI_NEON_INLINE void StorePlain(const int32_t* sums, const int32x4_t m[4], const int32x4_t l[4],
+                                  const int32x4_t r[4], int16x8_t zp, int8x16_t lo, int8x16_t hi, int8_t* out,
+                                  int32_t n, int8_t* staging) {
+  int32x4_t x[4];
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i) {
+    x[i] = vld1q_s32(sums + 4 * i);
+    if (kLeft) x[i] = SaturatingLeftShift(x[i], l[i]);
+    x[i] = RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(x[i], m[i]), r[i]);
+  }
+  const int16x8_t x01 = vqaddq_s16(vqmovn_high_s32(vqmovn_s32(x[0]), x[1]), zp);
+  const int16x8_t x23 = vqaddq_s16(vqmovn_high_s32(vqmovn_s32(x[2]), x[3]), zp);
+  Store8(vminq_s8(vmaxq_s8(vqmovn_high_s16(vqmovn_s16(x01), x23), lo), hi), out, n, staging);
+}
+
+// Requantizes one pixel's 16 channels from c0 and stores them at `pixel`:
+// the residual add and int16 output (clamped in int32, then narrowed).
+template <bool kLeft>
+SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32_t* sums, int64_t pixel, int32_t c0) {
   const int32_t n = e.out_c - c0 < 16 ? e.out_c - c0 : 16;
   const int64_t offset = pixel * e.out_c + c0;
   int32x4_t x[4];
 #pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i) x[i] = Requantize<kLeft>(acc[i], e, c0 + 4 * i);
-  if (e.residual == nullptr && e.residual16 == nullptr && e.output16 == nullptr) {
-    // clamp(x + zp) on saturating narrows: saturation keeps the order and
-    // every bound is within int8, so the result is the int32 clamp's.
-    const int16x8_t zp = vdupq_n_s16(static_cast<int16_t>(e.zp));
-    const int16x8_t lo = vqaddq_s16(vcombine_s16(vqmovn_s32(x[0]), vqmovn_s32(x[1])), zp);
-    const int16x8_t hi = vqaddq_s16(vcombine_s16(vqmovn_s32(x[2]), vqmovn_s32(x[3])), zp);
-    int8x16_t v = vcombine_s8(vqmovn_s16(lo), vqmovn_s16(hi));
-    v = vminq_s8(vmaxq_s8(v, vdupq_n_s8(static_cast<int8_t>(e.min))), vdupq_n_s8(static_cast<int8_t>(e.max)));
-    Store8(v, e.output + offset, n, e.staging);
-    return;
-  }
-#pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i) x[i] = ClampAddZeroPoint(x[i], e.zp, e.min, e.max);
+  for (int i = 0; i < 4; ++i)
+    x[i] = ClampAddZeroPoint(Requantize<kLeft>(vld1q_s32(sums + 4 * i), e, c0 + 4 * i), e.zp, e.min, e.max);
   if (e.residual != nullptr || e.residual16 != nullptr) {
     int32x4_t r[4];
     if (e.residual != nullptr) {
@@ -167,9 +217,9 @@ SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32x4_t acc[4], int
       if (n >= 16) {
         rv = vld1q_s8(e.residual + offset);
       } else {
-        std::memset(e.staging, 0, 16);
-        std::memcpy(e.staging, e.residual + offset, static_cast<size_t>(n));
-        rv = vld1q_s8(e.staging);
+        int8_t lanes[16] = {};
+        std::memcpy(lanes, e.residual + offset, static_cast<size_t>(n));
+        rv = vld1q_s8(lanes);
       }
       const int16x8_t r0 = vmovl_s8(vget_low_s8(rv)), r1 = vmovl_high_s8(rv);
       r[0] = vmovl_s16(vget_low_s16(r0)), r[1] = vmovl_high_s16(r0);
@@ -208,21 +258,157 @@ SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32x4_t acc[4], int
   Store8(vcombine_s8(vqmovn_s16(lo), vqmovn_s16(hi)), e.output + offset, n, e.staging);
 }
 
-// One tile: `pixels` (<= 4) real pixels from p0, every 16-channel block.
-template <bool kInPlace, bool kLeft>
-__attribute__((noinline)) void Tile(const PackedConvJob& pj, const Epilogue& epilogue, const Windows& win,
-                                    int64_t p0, int pixels, int32_t taps, int32_t chunks, int32_t tail) {
-  const Epilogue e = epilogue;  // local: not reloaded after each store
-  const int32_t blocks = (e.out_c + 15) / 16;
-  const int64_t block_bytes = (int64_t{taps} * (16 * chunks + 4 * tail)) * 16;  // 16 channels x K4 bytes
-  for (int32_t b = 0; b < blocks; ++b) {
-    const int32_t* bias = pj.bias_corr + 16 * b;
-    const int32x4_t b0 = vld1q_s32(bias), b1 = vld1q_s32(bias + 4), b2 = vld1q_s32(bias + 8), b3 = vld1q_s32(bias + 12);
-    Acc acc;
-#pragma GCC unroll 4
-    for (int p = 0; p < kTile; ++p) acc[p][0] = b0, acc[p][1] = b1, acc[p][2] = b2, acc[p][3] = b3;
-    Dot<kInPlace>(acc, win, pj.weights + b * block_bytes, taps, chunks, tail);
-    for (int p = 0; p < pixels; ++p) StorePixel<kLeft>(e, acc[p], p0 + p, 16 * b);
+// n bytes from src to dst: 16-byte vectors, the last one overlapping (a
+// window row of the RGB stem is 21 bytes: 2 loads and 2 stores, no call).
+SQHOI_NEON_INLINE void CopyRun(int8_t* dst, const int8_t* src, int32_t n) {
+  if (n >= 16) {
+    int32_t i = 0;
+    for (; i + 16 <= n; i += 16) vst1q_s8(dst + i, vld1q_s8(src + i));
+    if (i < n) vst1q_s8(dst + n - 16, vld1q_s8(src + n - 16));
+    return;
+  }
+  // Short runs (one RGB pixel at a border) inline: a memcpy call costs more.
+  int32_t i = 0;
+  for (; i + 4 <= n; i += 4) std::memcpy(dst + i, src + i, 4);
+  if (i < n) dst[i] = src[i];
+  if (i + 1 < n) dst[i + 1] = src[i + 1];
+  if (i + 2 < n) dst[i + 2] = src[i + 2];
+}
+
+// The call's tile loop, one instantiation per epilogue kind so that its
+// setup runs once per call, not per tile. kPlain: int8 output without
+// residual (StorePlain), else StorePixel; kLeft: some channel shifts left.
+template <bool kLeft, bool kPlain>
+void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPackedConvScratchLayout& layout,
+              uint8_t* scratch, int64_t pixel_begin, int64_t pixel_end) {
+  const ConvJob& j = pj.conv;
+  // Locals: int8 stores could alias the job and the epilogue, so reading
+  // them there would reload them after each store.
+  const int32_t in_h = j.in_h, in_w = j.in_w, in_c = j.in_c, k_h = j.k_h, k_w = j.k_w;
+  const int32_t out_h = j.out_h, out_w = j.out_w, stride_h = j.stride_h, stride_w = j.stride_w;
+  const int32_t pad_top = j.pad_top, pad_left = j.pad_left, out_c = j.out_c;
+  const int8_t* const input = j.input;
+  const int8_t* const weights = pj.weights;
+  const int32_t* const bias_corr = pj.bias_corr;
+  const Epilogue e = epilogue;
+  const int8_t* pad_pixel = reinterpret_cast<const int8_t*>(scratch + layout.pad_pixel);
+  const int64_t* offsets = reinterpret_cast<const int64_t*>(scratch + layout.offsets);
+  const int8_t** pointers = reinterpret_cast<const int8_t**>(scratch + layout.pointers);
+  int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
+  const int16x8_t zp = vdupq_n_s16(static_cast<int16_t>(e.zp));
+  const int8x16_t lo = vdupq_n_s8(static_cast<int8_t>(e.min)), hi = vdupq_n_s8(static_cast<int8_t>(e.max));
+
+  const int32_t taps = k_h * k_w, depth = taps * in_c, blocks = (out_c + 15) / 16;
+  const bool in_place = in_c % 4 == 0;
+  // In place: each tap is one run of C_in bytes; gathered: one run of K4.
+  const int32_t run = in_place ? in_c : (depth + 3) / 4 * 4;
+  const int32_t chunks = run / 16, tail = run % 16 / 4, run_taps = in_place ? taps : 1;
+  const int64_t block_bytes = int64_t{16} * ((depth + 3) / 4 * 4);  // 16 channels x K4 bytes
+  const int64_t in_row = int64_t{in_w} * in_c, row = int64_t{k_w} * in_c;
+  const int64_t row_stride = layout.row_stride;
+  Windows win{};
+  win.offsets = offsets;
+  win.pointers = pointers;
+
+  // Output coordinates of the next pixel, stepped rather than divided per pixel.
+  int32_t ox = static_cast<int32_t>(pixel_begin % out_w), oy = static_cast<int32_t>(pixel_begin / out_w % out_h);
+  int64_t image = pixel_begin / out_w / out_h * in_h;  // first input row of the pixel's batch
+  for (int64_t p0 = pixel_begin; p0 < pixel_end; p0 += kTile) {
+    const int pixels = pixel_end - p0 < kTile ? static_cast<int>(pixel_end - p0) : kTile;
+    int32_t iy0[kTile], ix0[kTile];
+    int64_t rows0[kTile];
+    bool inside;
+    if (pixels == kTile && ox + kTile <= out_w) {  // one output row: the common case
+      const int32_t iy = oy * stride_h - pad_top, ix = ox * stride_w - pad_left;
+      for (int p = 0; p < kTile; ++p) iy0[p] = iy, ix0[p] = ix + p * stride_w, rows0[p] = image;
+      inside = iy >= 0 && iy + k_h <= in_h && ix >= 0 && ix + (kTile - 1) * stride_w + k_w <= in_w;
+      if ((ox += kTile) == out_w) {
+        ox = 0;
+        if (++oy == out_h) oy = 0, image += in_h;
+      }
+    } else {
+      inside = true;
+      for (int p = 0; p < kTile; ++p) {  // missing pixels repeat the last one, results dropped
+        iy0[p] = oy * stride_h - pad_top, ix0[p] = ox * stride_w - pad_left;
+        rows0[p] = image;
+        inside = inside && iy0[p] >= 0 && iy0[p] + k_h <= in_h && ix0[p] >= 0 && ix0[p] + k_w <= in_w;
+        if (p + 1 < pixels && ++ox == out_w) {
+          ox = 0;
+          if (++oy == out_h) oy = 0, image += in_h;
+        }
+      }
+      if (pixels == kTile && ++ox == out_w) {  // the next tile's first pixel
+        ox = 0;
+        if (++oy == out_h) oy = 0, image += in_h;
+      }
+    }
+    // Offsets of the windows' corners from the input, not pointers: a corner may lie outside.
+    int64_t corner[kTile];
+    for (int p = 0; p < kTile; ++p) corner[p] = ((rows0[p] + iy0[p]) * in_w + ix0[p]) * in_c;
+    const bool in_place_tile = in_place && inside;
+    if (in_place_tile) {
+      for (int p = 0; p < kTile; ++p) win.base[p] = input + corner[p];
+    } else if (in_place) {
+      for (int p = 0; p < kTile; ++p) {
+        const int8_t** dst = pointers + p;
+        for (int32_t ky = 0; ky < k_h; ++ky) {
+          const bool row_in = static_cast<uint32_t>(iy0[p] + ky) < static_cast<uint32_t>(in_h);
+          for (int32_t kx = 0; kx < k_w; ++kx, dst += kTile) {
+            const bool in = row_in && static_cast<uint32_t>(ix0[p] + kx) < static_cast<uint32_t>(in_w);
+            *dst = in ? input + (corner[p] + offsets[ky * k_w + kx]) : pad_pixel;
+          }
+        }
+      }
+    } else {
+      for (int p = 0; p < pixels; ++p) {
+        int8_t* d = rows + p * row_stride;
+        const bool cols_in = ix0[p] >= 0 && ix0[p] + k_w <= in_w;
+        if (cols_in && iy0[p] >= 0 && iy0[p] + k_h <= in_h) {  // the whole window: k_h runs
+          const int8_t* src = input + corner[p];
+          for (int32_t ky = 0; ky < k_h; ++ky, d += row, src += in_row) CopyRun(d, src, static_cast<int32_t>(row));
+          continue;
+        }
+        int64_t at = corner[p];
+        for (int32_t ky = 0; ky < k_h; ++ky, d += row, at += in_row) {
+          const bool row_in = static_cast<uint32_t>(iy0[p] + ky) < static_cast<uint32_t>(in_h);
+          if (row_in && cols_in) {
+            CopyRun(d, input + at, static_cast<int32_t>(row));
+            continue;
+          }
+          for (int32_t kx = 0; kx < k_w; ++kx) {
+            const bool in = row_in && static_cast<uint32_t>(ix0[p] + kx) < static_cast<uint32_t>(in_w);
+            CopyRun(d + int64_t{kx} * in_c, in ? input + at + int64_t{kx} * in_c : pad_pixel, in_c);
+          }
+        }
+      }
+      for (int p = 0; p < kTile; ++p)  // missing pixels read the last row, results dropped
+        pointers[p] = rows + (p < pixels ? p : pixels - 1) * row_stride;
+    }
+
+    int8_t* const output = e.output + p0 * out_c;
+    for (int32_t b = 0; b < blocks; ++b) {
+      const int32_t c0 = 16 * b, n = out_c - c0 < 16 ? out_c - c0 : 16;
+      alignas(16) int32_t sums[kTile * 16];  // [pixel][channel]
+      if (in_place_tile)
+        Dot<true>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
+      else
+        Dot<false>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
+      if (kPlain) {
+        const int32_t *mult = e.multiplier + c0, *right = e.right_neg + c0, *left = e.left_shift + c0;
+        const int32x4_t m[4] = {vld1q_s32(mult), vld1q_s32(mult + 4), vld1q_s32(mult + 8), vld1q_s32(mult + 12)};
+        const int32x4_t r[4] = {vld1q_s32(right), vld1q_s32(right + 4), vld1q_s32(right + 8), vld1q_s32(right + 12)};
+        int32x4_t l[4] = {};
+        if (kLeft)
+          for (int i = 0; i < 4; ++i) l[i] = vld1q_s32(left + 4 * i);
+        int8_t* out = output + c0;
+        StorePlain<kLeft>(sums, m, l, r, zp, lo, hi, out, n, e.staging);
+        if (pixels > 1) StorePlain<kLeft>(sums + 16, m, l, r, zp, lo, hi, out + out_c, n, e.staging);
+        if (pixels > 2) StorePlain<kLeft>(sums + 32, m, l, r, zp, lo, hi, out + 2 * out_c, n, e.staging);
+        if (pixels > 3) StorePlain<kLeft>(sums + 48, m, l, r, zp, lo, hi, out + 3 * out_c, n, e.staging);
+      } else {
+        for (int p = 0; p < pixels; ++p) StorePixel<kLeft>(e, sums + 16 * p, p0 + p, c0);
+      }
+    }
   }
 }
 
@@ -233,14 +419,19 @@ void Conv2dNeonDotPacked(const PackedConvJob& pj, int64_t pixel_begin, int64_t p
   const NeonPackedConvScratchLayout layout = NeonPackedConvScratch(j.k_h, j.k_w, j.in_c, j.out_c);
   int8_t* pad_pixel = reinterpret_cast<int8_t*>(scratch + layout.pad_pixel);
   int64_t* offsets = reinterpret_cast<int64_t*>(scratch + layout.offsets);
-  const int8_t** pointers = reinterpret_cast<const int8_t**>(scratch + layout.pointers);
   int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
   int32_t* constants = reinterpret_cast<int32_t*>(scratch + layout.constants);
-  const int32_t taps = j.k_h * j.k_w, depth = taps * j.in_c;
+  const int64_t depth = int64_t{j.k_h} * j.k_w * j.in_c;
   const bool in_place = j.in_c % 4 == 0;
 
   for (int32_t i = 0; i < j.in_c; ++i)
     pad_pixel[i] = j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point);
+  if (in_place)
+    for (int32_t ky = 0; ky < j.k_h; ++ky)
+      for (int32_t kx = 0; kx < j.k_w; ++kx) offsets[ky * j.k_w + kx] = (int64_t{ky} * j.in_w + kx) * j.in_c;
+  else  // the gathered rows' depth padding meets zero weights; windows never overwrite it
+    for (int p = 0; p < kTile; ++p)
+      for (int64_t k = depth; k < layout.row_stride; ++k) rows[p * layout.row_stride + k] = 0;
   Epilogue e;
   e.zp = j.output_zero_point, e.min = j.min, e.max = j.max, e.out_c = j.out_c;
   e.residual = j.residual.input, e.residual16 = j.residual.input16;
@@ -259,76 +450,13 @@ void Conv2dNeonDotPacked(const PackedConvJob& pj, int64_t pixel_begin, int64_t p
   }
   e.multiplier = multiplier, e.left_shift = left, e.right_neg = right_neg;
   e.staging = reinterpret_cast<int8_t*>(scratch + layout.staging);
-
-  // In place: each tap is one run of C_in bytes; gathered: one run of K4.
-  const int32_t run = in_place ? j.in_c : (depth + 3) / 4 * 4;
-  const int32_t chunks = run / 16, tail = run % 16 / 4;
-  const int32_t run_taps = in_place ? taps : 1;
-  if (in_place)
-    for (int32_t ky = 0; ky < j.k_h; ++ky)
-      for (int32_t kx = 0; kx < j.k_w; ++kx) offsets[ky * j.k_w + kx] = (int64_t{ky} * j.in_w + kx) * j.in_c;
-  Windows win{};
-  win.offsets = offsets;
-  win.pointers = pointers;
-
-  for (int64_t p0 = pixel_begin; p0 < pixel_end; p0 += kTile) {
-    const int pixels = pixel_end - p0 < kTile ? static_cast<int>(pixel_end - p0) : kTile;
-    bool inside = true;
-    int32_t iy0[kTile], ix0[kTile];
-    int64_t image[kTile];
-    for (int p = 0; p < kTile; ++p) {  // missing pixels repeat the last one, results dropped
-      const int64_t q = p0 + (p < pixels ? p : pixels - 1);
-      const int64_t t = q / j.out_w;
-      const int32_t ox = static_cast<int32_t>(q - t * j.out_w);
-      const int64_t b = t / j.out_h;
-      const int32_t oy = static_cast<int32_t>(t - b * j.out_h);
-      iy0[p] = oy * j.stride_h - j.pad_top, ix0[p] = ox * j.stride_w - j.pad_left;
-      image[p] = b * j.in_h;
-      inside = inside && iy0[p] >= 0 && iy0[p] + j.k_h <= j.in_h && ix0[p] >= 0 && ix0[p] + j.k_w <= j.in_w;
-    }
-    const auto at = [&](int p, int32_t iy, int32_t ix) {
-      return j.input + ((image[p] + iy) * j.in_w + ix) * j.in_c;
-    };
-    bool in_place_tile = false;
-    if (in_place && inside) {
-      for (int p = 0; p < kTile; ++p) win.base[p] = at(p, iy0[p], ix0[p]);
-      in_place_tile = true;
-    } else if (in_place) {
-      for (int32_t ky = 0; ky < j.k_h; ++ky)
-        for (int32_t kx = 0; kx < j.k_w; ++kx)
-          for (int p = 0; p < kTile; ++p) {
-            const int32_t iy = iy0[p] + ky, ix = ix0[p] + kx;
-            const bool in = iy >= 0 && iy < j.in_h && ix >= 0 && ix < j.in_w;
-            pointers[(ky * j.k_w + kx) * kTile + p] = in ? at(p, iy, ix) : pad_pixel;
-          }
-    } else {
-      const int32_t stride = static_cast<int32_t>(layout.row_stride), row = j.k_w * j.in_c;
-      for (int p = 0; p < pixels; ++p) {
-        int8_t* d = rows + int64_t{p} * stride;
-        for (int32_t ky = 0; ky < j.k_h; ++ky, d += row) {
-          const int32_t iy = iy0[p] + ky;
-          if (iy >= 0 && iy < j.in_h && ix0[p] >= 0 && ix0[p] + j.k_w <= j.in_w) {  // the window row in one run
-            std::memcpy(d, at(p, iy, ix0[p]), static_cast<size_t>(row));
-            continue;
-          }
-          for (int32_t kx = 0; kx < j.k_w; ++kx) {
-            const int32_t ix = ix0[p] + kx;
-            const bool in = iy >= 0 && iy < j.in_h && ix >= 0 && ix < j.in_w;
-            std::memcpy(d + int64_t{kx} * j.in_c, in ? at(p, iy, ix) : pad_pixel, static_cast<size_t>(j.in_c));
-          }
-        }
-        for (int32_t k = depth; k < stride; ++k) rows[int64_t{p} * stride + k] = 0;  // meets zero weights
-      }
-      for (int p = 0; p < kTile; ++p)  // missing pixels read the last row, results dropped
-        pointers[p] = rows + int64_t{p < pixels ? p : pixels - 1} * stride;
-    }
-    if (in_place_tile)
-      any_left ? Tile<true, true>(pj, e, win, p0, pixels, run_taps, chunks, tail)
-               : Tile<true, false>(pj, e, win, p0, pixels, run_taps, chunks, tail);
-    else
-      any_left ? Tile<false, true>(pj, e, win, p0, pixels, run_taps, chunks, tail)
-               : Tile<false, false>(pj, e, win, p0, pixels, run_taps, chunks, tail);
-  }
+  const bool plain = e.residual == nullptr && e.residual16 == nullptr && e.output16 == nullptr;
+  if (plain)
+    any_left ? RunTiles<true, true>(pj, e, layout, scratch, pixel_begin, pixel_end)
+             : RunTiles<false, true>(pj, e, layout, scratch, pixel_begin, pixel_end);
+  else
+    any_left ? RunTiles<true, false>(pj, e, layout, scratch, pixel_begin, pixel_end)
+             : RunTiles<false, false>(pj, e, layout, scratch, pixel_begin, pixel_end);
 }
 
 }  // namespace sqhoi::simd
