@@ -163,7 +163,7 @@ inline constexpr int32_t kNeonPackTilePixels = 4;  // 4 pixels x 16 channels = 1
 namespace {
 
 // One task's scratch of Conv2dNeonDotPacked, whatever its pixel count: the
-// pad pixel, the per-tap input offsets and one tile's window pointers
+// pad pixel (gathered: a window row of them), the per-tap input offsets and one tile's window pointers
 // (C_in % 4 == 0: windows are read in place), else 4 gathered windows (K
 // zero-padded to 16); then the per-channel requantization constants
 // (multiplier, left shift, -right shift; C_out rounded to 16) and one tile
@@ -180,7 +180,7 @@ constexpr NeonPackedConvScratchLayout NeonPackedConvScratch(int32_t k_h, int32_t
   l.row_stride = in_place ? 0 : (depth + 15) / 16 * 16;
   l.channels = (int64_t{out_c} + 15) / 16 * 16;
   l.pad_pixel = 0;
-  l.offsets = RoundUpTo64(in_c);
+  l.offsets = RoundUpTo64(in_place ? in_c : int64_t{k_w} * in_c);  // gathered: a window row of pad pixels
   l.pointers = l.offsets + RoundUpTo64(in_place ? 8 * taps : 0);
   l.rows = l.pointers + RoundUpTo64(in_place ? 8 * taps * kNeonPackTilePixels : 8 * kNeonPackTilePixels);
   l.constants = l.rows + RoundUpTo64(kNeonPackTilePixels * l.row_stride);

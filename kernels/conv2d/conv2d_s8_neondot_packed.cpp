@@ -292,6 +292,7 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
   const int32_t* const bias_corr = pj.bias_corr;
   const Epilogue e = epilogue;
   const int8_t* pad_pixel = reinterpret_cast<const int8_t*>(scratch + layout.pad_pixel);
+  const int8_t* pad_row = pad_pixel;  // gathered: k_w pad pixels
   const int64_t* offsets = reinterpret_cast<const int64_t*>(scratch + layout.offsets);
   const int8_t** pointers = reinterpret_cast<const int8_t**>(scratch + layout.pointers);
   int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
@@ -362,23 +363,30 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
     } else {
       for (int p = 0; p < pixels; ++p) {
         int8_t* d = rows + p * row_stride;
-        const bool cols_in = ix0[p] >= 0 && ix0[p] + k_w <= in_w;
-        if (cols_in && iy0[p] >= 0 && iy0[p] + k_h <= in_h) {  // the whole window: k_h runs
-          const int8_t* src = input + corner[p];
-          for (int32_t ky = 0; ky < k_h; ++ky, d += row, src += in_row) CopyRun(d, src, static_cast<int32_t>(row));
+        const int8_t* src = input + corner[p];
+        if (ix0[p] >= 0 && ix0[p] + k_w <= in_w && iy0[p] >= 0 && iy0[p] + k_h <= in_h) {  // k_h runs
+          if (row >= 16 && row <= 32)  // the RGB stem's 21 bytes: two overlapping vectors
+            for (int32_t ky = 0; ky < k_h; ++ky, d += row, src += in_row) {
+              vst1q_s8(d, vld1q_s8(src));
+              vst1q_s8(d + row - 16, vld1q_s8(src + row - 16));
+            }
+          else
+            for (int32_t ky = 0; ky < k_h; ++ky, d += row, src += in_row) CopyRun(d, src, static_cast<int32_t>(row));
           continue;
         }
-        int64_t at = corner[p];
-        for (int32_t ky = 0; ky < k_h; ++ky, d += row, at += in_row) {
-          const bool row_in = static_cast<uint32_t>(iy0[p] + ky) < static_cast<uint32_t>(in_h);
-          if (row_in && cols_in) {
-            CopyRun(d, input + at, static_cast<int32_t>(row));
+        // A border window: per row, the pad row's pixels left and right of the input's columns.
+        const int32_t lo_kx = ix0[p] >= 0 ? 0 : -ix0[p] < k_w ? -ix0[p] : k_w;
+        const int32_t hi_kx = in_w - ix0[p] < k_w ? in_w - ix0[p] : k_w;
+        const int64_t left = int64_t{lo_kx} * in_c, right = int64_t{hi_kx > lo_kx ? hi_kx : lo_kx} * in_c;
+        for (int32_t ky = 0; ky < k_h; ++ky, d += row) {
+          if (static_cast<uint32_t>(iy0[p] + ky) >= static_cast<uint32_t>(in_h)) {
+            CopyRun(d, pad_row, static_cast<int32_t>(row));
             continue;
           }
-          for (int32_t kx = 0; kx < k_w; ++kx) {
-            const bool in = row_in && static_cast<uint32_t>(ix0[p] + kx) < static_cast<uint32_t>(in_w);
-            CopyRun(d + int64_t{kx} * in_c, in ? input + at + int64_t{kx} * in_c : pad_pixel, in_c);
-          }
+          const int64_t at = corner[p] + ky * in_row;
+          if (left > 0) CopyRun(d, pad_row, static_cast<int32_t>(left));
+          if (right > left) CopyRun(d + left, input + at + left, static_cast<int32_t>(right - left));
+          if (row > right) CopyRun(d + right, pad_row, static_cast<int32_t>(row - right));
         }
       }
       for (int p = 0; p < kTile; ++p)  // missing pixels read the last row, results dropped
@@ -426,6 +434,8 @@ void Conv2dNeonDotPacked(const PackedConvJob& pj, int64_t pixel_begin, int64_t p
 
   for (int32_t i = 0; i < j.in_c; ++i)
     pad_pixel[i] = j.pad_values != nullptr ? j.pad_values[i] : static_cast<int8_t>(j.input_zero_point);
+  if (!in_place)  // a window row of pad pixels
+    for (int32_t i = j.in_c; i < j.k_w * j.in_c; ++i) pad_pixel[i] = pad_pixel[i - j.in_c];
   if (in_place)
     for (int32_t ky = 0; ky < j.k_h; ++ky)
       for (int32_t kx = 0; kx < j.k_w; ++kx) offsets[ky * j.k_w + kx] = (int64_t{ky} * j.in_w + kx) * j.in_c;
