@@ -150,24 +150,35 @@ struct Epilogue {
   int8_t* staging;  // 64 bytes: a channel tail's lanes before the partial store
 };
 
-// TFLite MultiplyByQuantizedMultiplier on 4 channels (kLeft: some channel of
-// the conv has a left shift; SQSHL by 0 is the identity otherwise).
-template <bool kLeft>
-SQHOI_NEON_INLINE int32x4_t Requantize(int32x4_t x, const Epilogue& e, int32_t c) {
-  if (kLeft) x = SaturatingLeftShift(x, vld1q_s32(e.left_shift + c));
-  return RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(x, vld1q_s32(e.multiplier + c)),
-                             vld1q_s32(e.right_neg + c));
+// The constants of the fused TFLite ADD as vectors, made once per call.
+struct AddVectors {
+  int32x4_t conv_zp, conv_lo, conv_hi;  // the conv result's clamp (lo/hi less its zero point)
+  int32x4_t zp1, zp2, left_shift, out_zp, lo, hi;  // lo/hi: the final clamp less out_zp
+  int32x4_t m1, l1, r1, m2, l2, r2, mo, lo_shift, ro;  // {multiplier, left shift, -right shift}
+};
+
+AddVectors MakeAddVectors(const ResidualAdd& ra, int32_t zp, int32_t min, int32_t max) {
+  const auto left = [](int32_t shift) { return vdupq_n_s32(shift > 0 ? shift : 0); };
+  const auto right = [](int32_t shift) { return vdupq_n_s32(shift > 0 ? 0 : shift); };
+  AddVectors v;
+  v.conv_zp = vdupq_n_s32(zp), v.conv_lo = vdupq_n_s32(min - zp), v.conv_hi = vdupq_n_s32(max - zp);
+  v.zp1 = vdupq_n_s32(ra.input1_zero_point), v.zp2 = vdupq_n_s32(ra.input2_zero_point);
+  v.left_shift = vdupq_n_s32(ra.left_shift), v.out_zp = vdupq_n_s32(ra.output_zero_point);
+  v.lo = vdupq_n_s32(ra.min - ra.output_zero_point), v.hi = vdupq_n_s32(ra.max - ra.output_zero_point);
+  v.m1 = vdupq_n_s32(ra.input1_multiplier), v.l1 = left(ra.input1_shift), v.r1 = right(ra.input1_shift);
+  v.m2 = vdupq_n_s32(ra.input2_multiplier), v.l2 = left(ra.input2_shift), v.r2 = right(ra.input2_shift);
+  v.mo = vdupq_n_s32(ra.output_multiplier), v.lo_shift = left(ra.output_shift), v.ro = right(ra.output_shift);
+  return v;
 }
 
 // The TFLite ADD of a clamped conv result x (input1) and the residual r.
-SQHOI_NEON_INLINE int32x4_t AddResidual(int32x4_t x, int32x4_t r, const ResidualAdd& ra) {
-  const int32x4_t ls = vdupq_n_s32(ra.left_shift);
-  const int32x4_t a = vshlq_s32(vsubq_s32(x, vdupq_n_s32(ra.input1_zero_point)), ls);
-  const int32x4_t b = vshlq_s32(vsubq_s32(r, vdupq_n_s32(ra.input2_zero_point)), ls);
-  const int32x4_t sum = vaddq_s32(MultiplyByQuantizedMultiplier(a, ra.input1_multiplier, ra.input1_shift),
-                                  MultiplyByQuantizedMultiplier(b, ra.input2_multiplier, ra.input2_shift));
-  return ClampAddZeroPoint(MultiplyByQuantizedMultiplier(sum, ra.output_multiplier, ra.output_shift),
-                           ra.output_zero_point, ra.min, ra.max);
+SQHOI_NEON_INLINE int32x4_t AddResidual(int32x4_t x, int32x4_t r, const AddVectors& v) {
+  const int32x4_t a = vshlq_s32(vsubq_s32(x, v.zp1), v.left_shift);
+  const int32x4_t b = vshlq_s32(vsubq_s32(r, v.zp2), v.left_shift);
+  const int32x4_t sum = vaddq_s32(MultiplyByQuantizedMultiplier(a, v.m1, v.l1, v.r1),
+                                  MultiplyByQuantizedMultiplier(b, v.m2, v.l2, v.r2));
+  const int32x4_t y = MultiplyByQuantizedMultiplier(sum, v.mo, v.lo_shift, v.ro);
+  return vaddq_s32(vminq_s32(vmaxq_s32(y, v.lo), v.hi), v.out_zp);
 }
 
 // Stores 16 channels (int8 lanes in v) at out, or the first n through staging.
@@ -203,13 +214,19 @@ SQHOI_NEON_INLINE void StorePlain(const int32_t* sums, const int32x4_t m[4], con
 // Requantizes one pixel's 16 channels from c0 and stores them at `pixel`:
 // the residual add and int16 output (clamped in int32, then narrowed).
 template <bool kLeft>
-SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32_t* sums, int64_t pixel, int32_t c0) {
+SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const AddVectors& add, const int32x4_t m[4],
+                                  const int32x4_t l[4], const int32x4_t rs[4], const int32_t* sums, int64_t pixel,
+                                  int32_t c0) {
   const int32_t n = e.out_c - c0 < 16 ? e.out_c - c0 : 16;
   const int64_t offset = pixel * e.out_c + c0;
   int32x4_t x[4];
 #pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i)
-    x[i] = ClampAddZeroPoint(Requantize<kLeft>(vld1q_s32(sums + 4 * i), e, c0 + 4 * i), e.zp, e.min, e.max);
+  for (int i = 0; i < 4; ++i) {
+    x[i] = vld1q_s32(sums + 4 * i);
+    if (kLeft) x[i] = SaturatingLeftShift(x[i], l[i]);
+    x[i] = RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(x[i], m[i]), rs[i]);
+    x[i] = vaddq_s32(vminq_s32(vmaxq_s32(x[i], add.conv_lo), add.conv_hi), add.conv_zp);
+  }
   if (e.residual != nullptr || e.residual16 != nullptr) {
     int32x4_t r[4];
     if (e.residual != nullptr) {
@@ -237,7 +254,7 @@ SQHOI_NEON_INLINE void StorePixel(const Epilogue& e, const int32_t* sums, int64_
       r[2] = vmovl_s16(vget_low_s16(r1)), r[3] = vmovl_high_s16(r1);
     }
 #pragma GCC unroll 4
-    for (int i = 0; i < 4; ++i) x[i] = AddResidual(x[i], r[i], e.add);
+    for (int i = 0; i < 4; ++i) x[i] = AddResidual(x[i], r[i], add);
   }
   // x is clamped to the output type's range: the narrows are exact.
   const int16x8_t lo = vcombine_s16(vqmovn_s32(x[0]), vqmovn_s32(x[1]));
@@ -275,6 +292,27 @@ SQHOI_NEON_INLINE void CopyRun(int8_t* dst, const int8_t* src, int32_t n) {
   if (i + 2 < n) dst[i + 2] = src[i + 2];
 }
 
+// A border tile's window pointers [tap][pixel]: the input where the tap is
+// inside, else the pad pixel. kK: a k x k kernel unrolled (0: any).
+template <int kK>
+SQHOI_NEON_INLINE void BorderPointers(const int8_t** pointers, const int8_t* input, const int8_t* pad_pixel,
+                                      const int64_t* offsets, const int64_t corner[kTile], const int32_t iy0[kTile],
+                                      const int32_t ix0[kTile], int32_t in_h, int32_t in_w, int32_t k_h, int32_t k_w) {
+  const int32_t kh = kK > 0 ? kK : k_h, kw = kK > 0 ? kK : k_w;
+  for (int p = 0; p < kTile; ++p) {
+    const int8_t** dst = pointers + p;
+#pragma GCC unroll 4
+    for (int32_t ky = 0; ky < kh; ++ky) {
+      const bool row_in = static_cast<uint32_t>(iy0[p] + ky) < static_cast<uint32_t>(in_h);
+#pragma GCC unroll 4
+      for (int32_t kx = 0; kx < kw; ++kx, dst += kTile) {
+        const bool in = row_in && static_cast<uint32_t>(ix0[p] + kx) < static_cast<uint32_t>(in_w);
+        *dst = in ? input + (corner[p] + offsets[ky * kw + kx]) : pad_pixel;
+      }
+    }
+  }
+}
+
 // The call's tile loop, one instantiation per epilogue kind so that its
 // setup runs once per call, not per tile. kPlain: int8 output without
 // residual (StorePlain), else StorePixel; kLeft: some channel shifts left.
@@ -298,6 +336,7 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
   int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
   const int16x8_t zp = vdupq_n_s16(static_cast<int16_t>(e.zp));
   const int8x16_t lo = vdupq_n_s8(static_cast<int8_t>(e.min)), hi = vdupq_n_s8(static_cast<int8_t>(e.max));
+  const AddVectors add = MakeAddVectors(e.add, e.zp, e.min, e.max);
 
   const int32_t taps = k_h * k_w, depth = taps * in_c, blocks = (out_c + 15) / 16;
   const bool in_place = in_c % 4 == 0;
@@ -350,16 +389,10 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
     if (in_place_tile) {
       for (int p = 0; p < kTile; ++p) win.base[p] = input + corner[p];
     } else if (in_place) {
-      for (int p = 0; p < kTile; ++p) {
-        const int8_t** dst = pointers + p;
-        for (int32_t ky = 0; ky < k_h; ++ky) {
-          const bool row_in = static_cast<uint32_t>(iy0[p] + ky) < static_cast<uint32_t>(in_h);
-          for (int32_t kx = 0; kx < k_w; ++kx, dst += kTile) {
-            const bool in = row_in && static_cast<uint32_t>(ix0[p] + kx) < static_cast<uint32_t>(in_w);
-            *dst = in ? input + (corner[p] + offsets[ky * k_w + kx]) : pad_pixel;
-          }
-        }
-      }
+      if (k_h == 3 && k_w == 3)
+        BorderPointers<3>(pointers, input, pad_pixel, offsets, corner, iy0, ix0, in_h, in_w, k_h, k_w);
+      else
+        BorderPointers<0>(pointers, input, pad_pixel, offsets, corner, iy0, ix0, in_h, in_w, k_h, k_w);
     } else {
       for (int p = 0; p < pixels; ++p) {
         int8_t* d = rows + p * row_stride;
@@ -401,20 +434,20 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
         Dot<true>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
       else
         Dot<false>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
+      const int32_t *mult = e.multiplier + c0, *right = e.right_neg + c0, *left = e.left_shift + c0;
+      const int32x4_t m[4] = {vld1q_s32(mult), vld1q_s32(mult + 4), vld1q_s32(mult + 8), vld1q_s32(mult + 12)};
+      const int32x4_t r[4] = {vld1q_s32(right), vld1q_s32(right + 4), vld1q_s32(right + 8), vld1q_s32(right + 12)};
+      int32x4_t l[4] = {};
+      if (kLeft)
+        for (int i = 0; i < 4; ++i) l[i] = vld1q_s32(left + 4 * i);
       if (kPlain) {
-        const int32_t *mult = e.multiplier + c0, *right = e.right_neg + c0, *left = e.left_shift + c0;
-        const int32x4_t m[4] = {vld1q_s32(mult), vld1q_s32(mult + 4), vld1q_s32(mult + 8), vld1q_s32(mult + 12)};
-        const int32x4_t r[4] = {vld1q_s32(right), vld1q_s32(right + 4), vld1q_s32(right + 8), vld1q_s32(right + 12)};
-        int32x4_t l[4] = {};
-        if (kLeft)
-          for (int i = 0; i < 4; ++i) l[i] = vld1q_s32(left + 4 * i);
         int8_t* out = output + c0;
         StorePlain<kLeft>(sums, m, l, r, zp, lo, hi, out, n, e.staging);
         if (pixels > 1) StorePlain<kLeft>(sums + 16, m, l, r, zp, lo, hi, out + out_c, n, e.staging);
         if (pixels > 2) StorePlain<kLeft>(sums + 32, m, l, r, zp, lo, hi, out + 2 * out_c, n, e.staging);
         if (pixels > 3) StorePlain<kLeft>(sums + 48, m, l, r, zp, lo, hi, out + 3 * out_c, n, e.staging);
       } else {
-        for (int p = 0; p < pixels; ++p) StorePixel<kLeft>(e, sums + 16 * p, p0 + p, c0);
+        for (int p = 0; p < pixels; ++p) StorePixel<kLeft>(e, add, m, l, r, sums + 16 * p, p0 + p, c0);
       }
     }
   }
