@@ -5,11 +5,13 @@
 // (kernels::RanVariants, kernels/variant.hpp); the runtime's observer resets
 // that set before each op and reads it after. The ops that have no NEON form
 // are named here, each with its reason (docs/performance.md): a change either
-// way fails this test.
+// way fails this test. NeonPacked: each aarch64-dotprod package has its
+// int8-input weights in kNeonDot16x4 and the portable package's bits.
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -113,6 +115,79 @@ TEST(NeonCoverage, EdgeTrained16x8DotprodRunsEveryOpOnNeon) {
   namespace m = sqhoi_models::edge_trained_16x8_dotprod;
   ExpectEveryOpOnNeon("edge_trained_16x8 (aarch64-dotprod)", m::plan(), m::kArenaBytes, m::kImageHeight,
                       m::kImageWidth);
+}
+
+}  // namespace
+}  // namespace sqhoi
+
+namespace sqhoi {
+namespace {
+
+// One clip's outputs of a package after `frames` synthetic frames.
+struct ClipOutputs {
+  Result result;
+  std::vector<float> hand;
+};
+
+ClipOutputs RunClip(const Plan& plan, int64_t arena_bytes, int32_t height, int32_t width, int frames) {
+  uint8_t* arena = static_cast<uint8_t*>(std::aligned_alloc(64, static_cast<size_t>((arena_bytes + 63) / 64 * 64)));
+  std::vector<uint8_t> image(static_cast<size_t>(height) * width * 3);
+  ClipOutputs out;
+  out.hand.assign(static_cast<size_t>(plan.config.frames) * 2 * kHandParamsPerHand, 0.0f);
+  Runtime rt;
+  EXPECT_TRUE(rt.Init(plan, arena, arena_bytes).ok());
+  for (int f = 0; f < frames; ++f) {
+    for (size_t i = 0; i < image.size(); ++i) image[i] = static_cast<uint8_t>(i * (7 + f) + i / 97 + 31 * f);
+    EXPECT_TRUE(rt.push_frame({image.data(), width, height, int64_t{width} * 3, PixelFormat::kRGB8}).ok());
+  }
+  out.result.hand_params = out.hand.data();
+  out.result.hand_params_capacity = static_cast<int64_t>(out.hand.size());
+  EXPECT_TRUE(rt.infer(&out.result).ok());
+  out.result.hand_params = nullptr;
+  std::free(arena);
+  return out;
+}
+
+// An aarch64-dotprod package packs its int8-input conv / linear weights
+// (kNeonDot16x4) and computes exactly the portable package's bits.
+void ExpectPackedAndBitIdentical(const char* package, const Plan& portable, int64_t portable_arena, const Plan& dotprod,
+                                 int64_t dotprod_arena, int32_t height, int32_t width) {
+  int packed = 0;
+  for (int32_t i = 0; i < dotprod.tensors.size; ++i) {
+    EXPECT_NE(dotprod.tensors[i].layout, WeightLayout::kVnni16x4) << package;
+    packed += dotprod.tensors[i].layout == WeightLayout::kNeonDot16x4;
+  }
+  EXPECT_GT(packed, 0) << package << ": no weights in kNeonDot16x4";
+  for (int32_t i = 0; i < portable.tensors.size; ++i) EXPECT_EQ(portable.tensors[i].layout, WeightLayout::kPlain);
+  const int frames = portable.config.frames + 3;
+  const ClipOutputs a = RunClip(portable, portable_arena, height, width, frames);
+  const ClipOutputs b = RunClip(dotprod, dotprod_arena, height, width, frames);
+  const Result &x = a.result, &y = b.result;
+  EXPECT_EQ(x.frames, y.frames) << package;
+  EXPECT_EQ(x.action, y.action) << package;
+  EXPECT_EQ(x.verb, y.verb) << package;
+  EXPECT_EQ(x.noun, y.noun) << package;
+  EXPECT_EQ(std::memcmp(x.action_logits, y.action_logits, sizeof(x.action_logits)), 0) << package;
+  EXPECT_EQ(std::memcmp(x.verb_logits, y.verb_logits, sizeof(x.verb_logits)), 0) << package;
+  EXPECT_EQ(std::memcmp(x.noun_logits, y.noun_logits, sizeof(x.noun_logits)), 0) << package;
+  EXPECT_EQ(std::memcmp(x.theta_raw, y.theta_raw, sizeof(x.theta_raw)), 0) << package;
+  EXPECT_EQ(std::memcmp(a.hand.data(), b.hand.data(), sizeof(float) * a.hand.size()), 0)
+      << package << ": hand parameters differ";
+  std::printf("%s: %d packed weight tensors, outputs bit-identical to portable\n", package, packed);
+}
+
+TEST(NeonPacked, EdgeDotprodPacksItsWeightsAndMatchesPortable) {
+  namespace a = sqhoi_models::edge;
+  namespace b = sqhoi_models::edge_dotprod;
+  ExpectPackedAndBitIdentical("edge", a::plan(), a::kArenaBytes, b::plan(), b::kArenaBytes, a::kImageHeight,
+                              a::kImageWidth);
+}
+
+TEST(NeonPacked, EdgeTrained16x8DotprodPacksItsWeightsAndMatchesPortable) {
+  namespace a = sqhoi_models::edge_trained_16x8;
+  namespace b = sqhoi_models::edge_trained_16x8_dotprod;
+  ExpectPackedAndBitIdentical("edge_trained_16x8", a::plan(), a::kArenaBytes, b::plan(), b::kArenaBytes,
+                              a::kImageHeight, a::kImageWidth);
 }
 
 }  // namespace

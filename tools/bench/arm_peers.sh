@@ -3,7 +3,7 @@
 # the 20 int8 convs of ResNet-18 at 256x256 (the shapes of peers.sh and
 # sqhoi-kernels-bench) and the edge package's backbone convs, each run through
 # XNNPACK (Debian libxnnpack-dev:arm64, qs8 per-channel operators) and through
-# sqhoi's conv kernels (kernels::Conv2d, the aarch64 preset's libsqhoi_kernels.a),
+# sqhoi's conv kernels (kernels::Conv2dPacked over the active variant's packed filter, as codegen ships it; the aarch64 preset's libsqhoi_kernels.a),
 # under qemu-aarch64 with the armcount plugin (tools/bench/armcount). Prints the
 # table (peer / sqhoi instructions per conv and in total) and writes
 # OUT/arm_peers.{md,json}. A few minutes; not part of the build or CI.
