@@ -166,12 +166,14 @@ namespace {
 // pad pixel (gathered: a window row of them), the per-tap input offsets and one tile's window pointers
 // (C_in % 4 == 0: windows are read in place), else 4 gathered windows (K
 // zero-padded to 16); then the per-channel requantization constants
-// (multiplier, left shift, -right shift; C_out rounded to 16) and one tile
-// of output staging for a channel tail.
+// (multiplier, left shift, -right shift; C_out rounded to 16), one tile's
+// accumulators, the fused add's constants as vectors and output staging for
+// a channel tail (kept off the stack: kernel functions stay under 1 KiB).
 struct NeonPackedConvScratchLayout {
   int64_t row_stride = 0, channels = 0;
-  int64_t pad_pixel = 0, offsets = 0, pointers = 0, rows = 0, constants = 0, staging = 0, bytes = 0;
+  int64_t pad_pixel = 0, offsets = 0, pointers = 0, rows = 0, constants = 0, sums = 0, add = 0, staging = 0, bytes = 0;
 };
+inline constexpr int64_t kNeonPackAddBytes = 512;  // >= sizeof the kernel's AddVectors (static_assert there)
 
 constexpr NeonPackedConvScratchLayout NeonPackedConvScratch(int32_t k_h, int32_t k_w, int32_t in_c, int32_t out_c) {
   NeonPackedConvScratchLayout l;
@@ -184,7 +186,9 @@ constexpr NeonPackedConvScratchLayout NeonPackedConvScratch(int32_t k_h, int32_t
   l.pointers = l.offsets + RoundUpTo64(in_place ? 8 * taps : 0);
   l.rows = l.pointers + RoundUpTo64(in_place ? 8 * taps * kNeonPackTilePixels : 8 * kNeonPackTilePixels);
   l.constants = l.rows + RoundUpTo64(kNeonPackTilePixels * l.row_stride);
-  l.staging = l.constants + RoundUpTo64(3 * 4 * l.channels);
+  l.sums = l.constants + RoundUpTo64(3 * 4 * l.channels);
+  l.add = l.sums + 4 * kNeonPackTilePixels * 16;
+  l.staging = l.add + kNeonPackAddBytes;
   l.bytes = l.staging + 64;
   return l;
 }

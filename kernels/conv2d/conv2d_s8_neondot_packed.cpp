@@ -204,7 +204,10 @@ SQHOI_NEON_INLINE void StorePlain(const int32_t* sums, const int32x4_t m[4], con
   for (int i = 0; i < 4; ++i) {
     x[i] = vld1q_s32(sums + 4 * i);
     if (kLeft) x[i] = SaturatingLeftShift(x[i], l[i]);
-    x[i] = RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(x[i], m[i]), r[i]);
+    // RoundingDivideByPOT with its fixup as one ssra (plain add): SQRDMULH
+    // never returns below -(2^31 - 1), so x - 1 cannot wrap.
+    x[i] = SaturatingRoundingDoublingHighMul(x[i], m[i]);
+    x[i] = vrshlq_s32(vsraq_n_s32(x[i], vandq_s32(x[i], r[i]), 31), r[i]);
   }
   const int16x8_t x01 = vqaddq_s16(vqmovn_high_s32(vqmovn_s32(x[0]), x[1]), zp);
   const int16x8_t x23 = vqaddq_s16(vqmovn_high_s32(vqmovn_s32(x[2]), x[3]), zp);
@@ -317,7 +320,7 @@ SQHOI_NEON_INLINE void BorderPointers(const int8_t** pointers, const int8_t* inp
 // setup runs once per call, not per tile. kPlain: int8 output without
 // residual (StorePlain), else StorePixel; kLeft: some channel shifts left.
 template <bool kLeft, bool kPlain>
-void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPackedConvScratchLayout& layout,
+__attribute__((noinline)) void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPackedConvScratchLayout& layout,
               uint8_t* scratch, int64_t pixel_begin, int64_t pixel_end) {
   const ConvJob& j = pj.conv;
   // Locals: int8 stores could alias the job and the epilogue, so reading
@@ -328,7 +331,10 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
   const int8_t* const input = j.input;
   const int8_t* const weights = pj.weights;
   const int32_t* const bias_corr = pj.bias_corr;
-  const Epilogue e = epilogue;
+  const Epilogue& e = epilogue;  // StorePixel's fields; the plain path's are locals below
+  int8_t* const out_base = e.output;
+  int8_t* const staging = e.staging;
+  const int32_t *const mult_base = e.multiplier, *const right_base = e.right_neg, *const left_base = e.left_shift;
   const int8_t* pad_pixel = reinterpret_cast<const int8_t*>(scratch + layout.pad_pixel);
   const int8_t* pad_row = pad_pixel;  // gathered: k_w pad pixels
   const int64_t* offsets = reinterpret_cast<const int64_t*>(scratch + layout.offsets);
@@ -336,7 +342,10 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
   int8_t* rows = reinterpret_cast<int8_t*>(scratch + layout.rows);
   const int16x8_t zp = vdupq_n_s16(static_cast<int16_t>(e.zp));
   const int8x16_t lo = vdupq_n_s8(static_cast<int8_t>(e.min)), hi = vdupq_n_s8(static_cast<int8_t>(e.max));
-  const AddVectors add = MakeAddVectors(e.add, e.zp, e.min, e.max);
+  static_assert(sizeof(AddVectors) <= kNeonPackAddBytes, "NeonPackedConvScratch sizes the add constants");
+  AddVectors& add = *reinterpret_cast<AddVectors*>(scratch + layout.add);
+  add = MakeAddVectors(e.add, e.zp, e.min, e.max);
+  int32_t* const sums = reinterpret_cast<int32_t*>(scratch + layout.sums);  // [pixel][channel] of one block
 
   const int32_t taps = k_h * k_w, depth = taps * in_c, blocks = (out_c + 15) / 16;
   const bool in_place = in_c % 4 == 0;
@@ -426,15 +435,14 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
         pointers[p] = rows + (p < pixels ? p : pixels - 1) * row_stride;
     }
 
-    int8_t* const output = e.output + p0 * out_c;
+    int8_t* const output = out_base + p0 * out_c;
     for (int32_t b = 0; b < blocks; ++b) {
       const int32_t c0 = 16 * b, n = out_c - c0 < 16 ? out_c - c0 : 16;
-      alignas(16) int32_t sums[kTile * 16];  // [pixel][channel]
       if (in_place_tile)
         Dot<true>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
       else
         Dot<false>(sums, bias_corr + c0, win, weights + b * block_bytes, run_taps, chunks, tail);
-      const int32_t *mult = e.multiplier + c0, *right = e.right_neg + c0, *left = e.left_shift + c0;
+      const int32_t *mult = mult_base + c0, *right = right_base + c0, *left = left_base + c0;
       const int32x4_t m[4] = {vld1q_s32(mult), vld1q_s32(mult + 4), vld1q_s32(mult + 8), vld1q_s32(mult + 12)};
       const int32x4_t r[4] = {vld1q_s32(right), vld1q_s32(right + 4), vld1q_s32(right + 8), vld1q_s32(right + 12)};
       int32x4_t l[4] = {};
@@ -442,10 +450,10 @@ void RunTiles(const PackedConvJob& pj, const Epilogue& epilogue, const NeonPacke
         for (int i = 0; i < 4; ++i) l[i] = vld1q_s32(left + 4 * i);
       if (kPlain) {
         int8_t* out = output + c0;
-        StorePlain<kLeft>(sums, m, l, r, zp, lo, hi, out, n, e.staging);
-        if (pixels > 1) StorePlain<kLeft>(sums + 16, m, l, r, zp, lo, hi, out + out_c, n, e.staging);
-        if (pixels > 2) StorePlain<kLeft>(sums + 32, m, l, r, zp, lo, hi, out + 2 * out_c, n, e.staging);
-        if (pixels > 3) StorePlain<kLeft>(sums + 48, m, l, r, zp, lo, hi, out + 3 * out_c, n, e.staging);
+        StorePlain<kLeft>(sums, m, l, r, zp, lo, hi, out, n, staging);
+        if (pixels > 1) StorePlain<kLeft>(sums + 16, m, l, r, zp, lo, hi, out + out_c, n, staging);
+        if (pixels > 2) StorePlain<kLeft>(sums + 32, m, l, r, zp, lo, hi, out + 2 * out_c, n, staging);
+        if (pixels > 3) StorePlain<kLeft>(sums + 48, m, l, r, zp, lo, hi, out + 3 * out_c, n, staging);
       } else {
         for (int p = 0; p < pixels; ++p) StorePixel<kLeft>(e, add, m, l, r, sums + 16 * p, p0 + p, c0);
       }
