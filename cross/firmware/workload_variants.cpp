@@ -14,6 +14,7 @@
 #include "cross/board/board.h"
 #include "cross/firmware/pipeline.hpp"
 #include "cross/firmware/workload.hpp"
+#include "kernels/fixedpoint/fixed_point_math.hpp"
 #include "kernels/kernels.hpp"
 #if defined(__ARM_FEATURE_MVE)
 #include "kernels/fixedpoint/fixedpoint_helium.hpp"
@@ -94,6 +95,9 @@ alignas(64) int8_t g_weights[kMaxElems];
 alignas(64) int32_t g_bias[512];
 alignas(64) int8_t g_pad_values[512];
 Requantizer g_requant[512];
+int32_t g_bias_wide[4096];  // LayerNorm's per-channel arrays (up to its 4096 channels)
+Requantizer g_requant_wide[4096];
+uint8_t g_key_present[512];  // softmax's per-key mask bytes
 alignas(64) int16_t g_out_scalar[kMaxElems];
 alignas(64) int16_t g_out_simd[kMaxElems];
 alignas(64) uint8_t g_scratch[256 * 1024];
@@ -169,19 +173,40 @@ void Report(const Tally& t) {
 
 // ---- conv2d (and the 1x1 / fully connected path) ---------------------------
 
+// kSmall: kernels 1..3, strides 1..2, "same" padding or none; kOneByOne:
+// 1x1 stride 1 (and FullyConnected); kWide: kernels 1..7 (the 7x7 stem),
+// strides 1..3 and pads 0..3 per side, larger images (windows wholly in the
+// padding, odd pixel counts, border runs of every length).
+enum class ConvGeometry { kSmall, kOneByOne, kWide };
+
 template <typename TIn, typename TOut>
-void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, KernelVariant simd, Totals& totals) {
+void ConvCases(const char* name, int32_t count, ConvGeometry geometry, Rng& rng, KernelVariant simd, Totals& totals) {
   Tally t{name};
   constexpr bool kIn16 = sizeof(TIn) == 2, kOut16 = sizeof(TOut) == 2;
+  const bool one_by_one = geometry == ConvGeometry::kOneByOne, wide = geometry == ConvGeometry::kWide;
   for (int32_t i = 0; i < count; ++i) {
-    const int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
-    const int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2);
-    const int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
-    const int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
-    const int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7), n = rng.Uniform(1, 2);
+    int32_t kh = one_by_one ? 1 : rng.Uniform(1, 3), kw = one_by_one ? 1 : rng.Uniform(1, 3);
+    int32_t stride = one_by_one ? 1 : rng.Uniform(1, 2), stride_w = stride;
+    int32_t cin = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 70);
+    int32_t cout = rng.Uniform(0, 3) == 0 ? rng.Uniform(1, 5) : rng.Uniform(1, 300);
+    int32_t h = rng.Uniform(1, 7), w = rng.Uniform(1, 7);
+    const int32_t n = rng.Uniform(1, 2);
     ref::Padding pad;
-    if (!one_by_one && rng.Uniform(0, 1)) pad = {kh / 2, kw / 2, kh / 2, kw / 2};
-    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride + 1;
+    if (wide) {
+      kh = rng.Uniform(1, 7), kw = rng.Uniform(0, 2) == 0 ? kh : rng.Uniform(1, 7);
+      stride = rng.Uniform(1, 3), stride_w = rng.Uniform(0, 2) == 0 ? stride : rng.Uniform(1, 3);
+      pad = {rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3), rng.Uniform(0, 3)};
+      h = rng.Uniform(1, 16), w = rng.Uniform(1, 16);
+      cin = rng.Uniform(0, 1) == 0 ? rng.Uniform(1, 4) : rng.Uniform(1, 40);
+      cout = rng.Uniform(1, 40);
+    } else if (!one_by_one && rng.Uniform(0, 1)) {
+      pad = {kh / 2, kw / 2, kh / 2, kw / 2};
+    }
+    if (wide && (h + pad.top + pad.bottom < kh || w + pad.left + pad.right < kw)) {
+      --i;
+      continue;
+    }
+    const int32_t oh = (h + pad.top + pad.bottom - kh) / stride + 1, ow = (w + pad.left + pad.right - kw) / stride_w + 1;
     const int64_t depth = int64_t{kh} * kw * cin;
     if (oh < 1 || ow < 1 || int64_t{n} * h * w * cin > kMaxElems || cout * depth > kMaxElems ||
         int64_t{n} * oh * ow * cout > kMaxElems) {
@@ -208,7 +233,7 @@ void ConvCases(const char* name, int32_t count, bool one_by_one, Rng& rng, Kerne
     const bool residual = !one_by_one && rng.Uniform(0, 2) == 0;
     ref::Conv2dResidualT<TOut> res;
     ref::Conv2dParams params;
-    params.stride_h = params.stride_w = stride;
+    params.stride_h = stride, params.stride_w = stride_w;
     params.padding = pad;
     params.activation = RandomActivation<TOut>(rng, zp_out);
     if (residual) {
@@ -351,6 +376,158 @@ void MaxPoolCases(const char* name, int32_t count, Rng& rng, KernelVariant simd,
   Report(t);
 }
 
+// ---- LayerNorm --------------------------------------------------------------
+
+// Rows of every width class (1.., off the vector widths, the 4096 limit),
+// inputs at the extremes, constant rows and single outliers (|n| at its
+// bound sqrt(d - 1)), per-channel scales of either sign (INT32_MIN too) with
+// left and right shifts, biases at the int32 ends and on rounding ties,
+// eps 0 to 2^62, and rows whose V is 4^k exactly (1/sqrt(V) a power of two:
+// exact ties of the normalization's 64-bit rounding, at e = 31, 32, 33, on
+// small n scaled up so that its last bit reaches the output).
+template <typename TIn, typename TOut>
+void LayerNormCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr int32_t kWidths[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 64, 100, 512, 4096};
+  constexpr int32_t lo = sizeof(TIn) == 1 ? -128 : -32768, hi = sizeof(TIn) == 1 ? 127 : 32767;
+  int32_t* bias = g_bias_wide;
+  for (int32_t i = 0; i < count; ++i) {
+    const int32_t mode = rng.Uniform(0, 9);
+    const bool ties = mode >= 4 && mode <= 6;
+    const int32_t rows = ties ? 1 : rng.Uniform(1, 3), d = kWidths[rng.Uniform(0, i % 8 == 0 ? 16 : 15)];
+    TIn* in = reinterpret_cast<TIn*>(g_input);
+    for (int32_t k = 0; k < rows * d; ++k)
+      in[k] = static_cast<TIn>(mode == 0 || ties ? rng.Uniform(-3, 3) : rng.Edgy(lo, hi));
+    if (mode == 1) for (int32_t k = 0; k < rows * d; ++k) in[k] = in[0];  // constant rows: V = eps
+    if (mode == 2 || mode == 3)  // one outlier per row
+      for (int32_t k = 0; k < rows * d; ++k) in[k] = static_cast<TIn>((k % d == 0) == (mode == 2) ? hi : lo);
+    for (int32_t c = 0; c < d; ++c) {
+      const int32_t magnitude = rng.Uniform(1 << 30, INT32_MAX);
+      const int32_t shift = ties ? rng.Uniform(8, 20)  // n is small there: its last bit reaches the output
+                            : rng.Uniform(0, 9) == 0 ? rng.Uniform(1, 30)
+                                                     : rng.Uniform(-31, -10);
+      g_requant_wide[c] = {rng.Uniform(0, 1) ? magnitude : -magnitude, shift};
+      if (rng.Uniform(0, 19) == 0) g_requant_wide[c].multiplier = INT32_MIN;
+      const int32_t b = rng.Uniform(0, 9);
+      bias[c] = b == 0 ? INT32_MAX - rng.Uniform(0, 300)
+                : b == 1 ? INT32_MIN + rng.Uniform(0, 300)
+                : b == 2 ? rng.Uniform(-1000, 1000) * 256 + 128  // ties of the final rounding by 2^8
+                         : rng.Uniform(-(1 << 24), 1 << 24);
+    }
+    ref::LayerNormParams p;
+    p.channels = d;
+    const int32_t e = rng.Uniform(0, 3);
+    p.eps_term = e == 0 ? 0
+                 : e == 1 ? static_cast<int64_t>((uint64_t{rng.Next()} << 32 | rng.Next()) >> rng.Uniform(1, 63))
+                 : e == 2 ? int64_t{1} << 62
+                          : rng.Uniform(0, 100);
+    if (ties) {  // V = d * sum_sq - sum^2 + eps = 4^k
+      int64_t sum = 0, sum_sq = 0;
+      for (int32_t c = 0; c < d; ++c) sum += in[c], sum_sq += int64_t{in[c]} * in[c];
+      p.eps_term = (int64_t{1} << (2 * rng.Uniform(26, 28))) - (int64_t{d} * sum_sq - sum * sum);
+      if (p.eps_term < 0) p.eps_term = 0;
+    }
+    p.channel_scale = g_requant_wide;
+    p.channel_bias = bias;
+    const ref::LayerNormDims dims{rows, d};
+    Compare<TOut>(t, totals, simd, int64_t{rows} * d, [&](const kernels::KernelContext& ctx, TOut* out) {
+      return kernels::LayerNorm(ctx, p, dims, in, out);
+    });
+  }
+  Report(t);
+}
+
+// ---- softmax -----------------------------------------------------------------
+
+// Rows of 1.. keys (off the 4-lane step, past 256), inputs at the extremes
+// and constant rows, every mask rule (valid keys, block window, key bytes,
+// rows that see nothing), logit scales from tiny to saturating (diffs far
+// below -32 logits: exp 0) and tie-prone ones (multiplier 2^30 with shifts
+// 0, -1, -2: exact ties of the 64-bit rounding of diff * multiplier), each
+// output type.
+template <typename TIn, typename TOut>
+void SoftmaxCases(const char* name, int32_t count, Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{name};
+  constexpr int32_t kKeys[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 64, 100, 257, 300};
+  constexpr int32_t lo = sizeof(TIn) == 1 ? -128 : -32768, hi = sizeof(TIn) == 1 ? 127 : 32767;
+  for (int32_t i = 0; i < count; ++i) {
+    const ref::SoftmaxDims dims{rng.Uniform(1, 2), rng.Uniform(1, 6), kKeys[rng.Uniform(0, 15)]};
+    const int64_t n = int64_t{dims.batches} * dims.queries * dims.keys;
+    TIn* in = reinterpret_cast<TIn*>(g_input);
+    const int32_t spread = rng.Uniform(0, 3);  // narrow rows keep several keys near the max
+    for (int64_t k = 0; k < n; ++k)
+      in[k] = static_cast<TIn>(spread == 0 ? rng.Uniform(-4, 4) : rng.Edgy(lo, hi));
+    if (rng.Uniform(0, 9) == 0)
+      for (int64_t k = 0; k < n; ++k) in[k] = in[0];
+    ref::SoftmaxMask mask;
+    if (rng.Uniform(0, 2) == 0) mask.valid_keys = rng.Uniform(0, dims.keys + 2);
+    if (rng.Uniform(0, 3) == 0) mask.window = rng.Uniform(0, dims.keys / dims.queries);
+    if (rng.Uniform(0, 2) == 0) {
+      for (int32_t k = 0; k < dims.keys; ++k) g_key_present[k] = static_cast<uint8_t>(rng.Uniform(0, 3) == 0 ? 0 : rng.Uniform(1, 255));
+      mask.key_present = g_key_present;
+    }
+    ref::SoftmaxParams params;
+    switch (rng.Uniform(0, 3)) {
+      case 0: params.logit_scale = {int32_t{1} << 30, -rng.Uniform(0, 2)}; break;  // ties
+      case 1: params.logit_scale = {rng.Uniform(1, INT32_MAX), rng.Uniform(-31, 30)}; break;
+      case 2: params.logit_scale = {rng.Edgy(1, INT32_MAX), rng.Edgy(-31, 30)}; break;
+      default: {  // a realistic beta * s_in * 2^26
+        const float scale = (sizeof(TIn) == 1 ? 8.0f / 127.0f : 8.0f / 32767.0f) * 67108864.0f;
+        params.logit_scale = QuantizeMultiplier(scale * (0.25f + static_cast<float>(rng.Uniform(0, 1000)) / 250.0f));
+      }
+    }
+    Compare<TOut>(t, totals, simd, n, [&](const kernels::KernelContext& ctx, TOut* out) {
+      return kernels::Softmax(ctx, params, mask, dims, in, out);
+    });
+  }
+  Report(t);
+}
+
+// The softmax exp (kernels::SoftmaxExpOfDiffForTest) against ref's ExpOfDiff
+// on every shift: exact ties of RoundingDivideByPOT64(diff * m, 31 - shift)
+// of both signs' rule (diff = -odd * 2^j with m = 1 or 2^30), diffs from 0
+// to INT32_MIN (results below -32 logits are 0), random multipliers. The
+// softmax outputs alone could not show a tie: one Q5.26 step of the exp's
+// argument is below their resolution.
+void SoftmaxExpCases(Rng& rng, KernelVariant simd, Totals& totals) {
+  Tally t{"softmax exp of diff (x4 lanes, ties and boundaries)"};
+  constexpr int32_t kEdges[] = {0, -1, -2, -3, -65535, -65536, INT32_MIN + 1, INT32_MIN};
+  (void)kernels::SetKernelVariant(simd);
+  for (int32_t shift = -31; shift <= 30; ++shift)
+    for (int32_t i = 0; i < 16; ++i) {
+      const int32_t e = 31 - shift;
+      const int32_t r = rng.Uniform(0, 3);
+      Requantizer scale{r == 0 ? (e > 31 ? int32_t{1} << 30 : 1) : rng.Edgy(1, INT32_MAX), shift};
+      int64_t diff[8];
+      for (int32_t l = 0; l < 8; ++l) {
+        const int32_t j = e > 31 ? e - 31 : e - 1;  // diff * m = odd * 2^(e-1): a tie
+        const int64_t tie = -((2 * int64_t{rng.Uniform(0, 3)} + 1) << j);
+        const int32_t k = rng.Uniform(0, 2);
+        diff[l] = k == 0 && r == 0 && tie >= INT32_MIN ? tie
+                  : k == 1                             ? kEdges[rng.Uniform(0, 7)]
+                                                       : -int64_t{rng.Uniform(0, INT32_MAX)} >> rng.Uniform(0, 30);
+      }
+      int32_t want[8], got[8];
+      for (int32_t l = 0; l < 8; ++l) {
+        const int64_t scaled = ref::RoundingDivideByPOT64(diff[l] * scale.multiplier, e);
+        want[l] = scaled < INT32_MIN ? 0 : ref::ExpOnNegativeValues(static_cast<int32_t>(scaled));
+      }
+      ++t.cases, ++totals.cases;
+      const bool ran = kernels::SoftmaxExpOfDiffForTest(diff, 8, scale, got);
+      t.ran += ran ? 1 : 0;
+      totals.hash_scalar = Fnv1a(reinterpret_cast<const int8_t*>(want), sizeof want, totals.hash_scalar);
+      if (ran) totals.hash_simd = Fnv1a(reinterpret_cast<const int8_t*>(got), sizeof got, totals.hash_simd);
+      if (!ran || std::memcmp(want, got, sizeof want) != 0) {
+        ++t.differ;
+        if (totals.status.ok())
+          totals.status = Status::Error(StatusCode::kFailedPrecondition, "the SIMD softmax exp differs from ref's",
+                                        t.cases, shift);
+      }
+    }
+  kernels::ResetKernelVariant();
+  Report(t);
+}
+
 // ---- fixed-point primitives -------------------------------------------------
 
 #if defined(__ARM_FEATURE_MVE)
@@ -374,15 +551,17 @@ void FixedPointCases(Rng& rng, Totals& totals) {
         if (m[l] < 0 && rng.Uniform(0, 1)) m[l] = INT32_MIN;  // the one saturating high multiply
       }
       ++t.cases, ++t.ran, ++totals.cases;
-      int32_t want[8], got[8];
+      int32_t want[12], got[12];
       const int32x4_t xv = vld1q_s32(x), mv = vld1q_s32(m);
       vst1q_s32(got, simd::MultiplyByQuantizedMultiplier(xv, mv, vdupq_n_s32(shift > 0 ? shift : 0),
                                                           vdupq_n_s32(shift > 0 ? 0 : shift)));
       vst1q_s32(got + 4, simd::RoundingDivideByPOT(xv, vdupq_n_s32(shift < 0 ? shift : 0)));
+      vst1q_s32(got + 8, simd::MultiplyByQuantizedMultiplier(xv, m[0], shift));  // one multiplier, general registers
       for (int32_t l = 0; l < 4; ++l) {
         const int32_t high = SaturatingRoundingDoublingHighMul(SaturatingLeftShift(x[l], shift > 0 ? shift : 0), m[l]);
         want[l] = RoundingDivideByPOT(high, shift > 0 ? 0 : -shift);
         want[4 + l] = RoundingDivideByPOT(x[l], shift < 0 ? -shift : 0);
+        want[8 + l] = MultiplyByQuantizedMultiplier(x[l], m[0], shift);
       }
       totals.hash_scalar = Fnv1a(reinterpret_cast<const int8_t*>(want), sizeof want, totals.hash_scalar);
       totals.hash_simd = Fnv1a(reinterpret_cast<const int8_t*>(got), sizeof got, totals.hash_simd);
@@ -415,14 +594,15 @@ WorkloadResult RunWorkload() {
 #if defined(__ARM_FEATURE_MVE)
   FixedPointCases(rng, totals);
 #endif
-  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, false, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, false, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, false, rng, simd, totals);
-  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, true, rng, simd, totals);
-  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, true, rng, simd, totals);
-  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, true, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d s8->s8", 160, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d s8->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d s16->s16", 60, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int16_t, int8_t>("conv2d s16->s8", 40, ConvGeometry::kSmall, rng, simd, totals);
+  ConvCases<int8_t, int8_t>("conv2d 1x1 / fully connected s8->s8", 80, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d 1x1 / fully connected s8->s16", 40, ConvGeometry::kOneByOne, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d 1x1 / fully connected s16->s16", 40, ConvGeometry::kOneByOne, rng, simd,
+                              totals);
+  ConvCases<int16_t, int8_t>("conv2d 1x1 / fully connected s16->s8", 40, ConvGeometry::kOneByOne, rng, simd, totals);
   MatMulCases<int8_t, int8_t>("matmul ABt / AB s8 x s8 -> s8", 80, rng, simd, totals);
   MatMulCases<int8_t, int16_t>("matmul ABt / AB s8 x s8 -> s16", 40, rng, simd, totals);
   MatMulCases<uint8_t, int8_t>("matmul ABt / AB u8 x s8 -> s8", 60, rng, simd, totals);
@@ -434,6 +614,19 @@ WorkloadResult RunWorkload() {
   AddCases<int8_t, int16_t>("add mixed s8 + s8 -> s16", 40, rng, simd, totals);
   MaxPoolCases<int8_t>("max pool s8", 80, rng, simd, totals);
   MaxPoolCases<int16_t>("max pool s16", 60, rng, simd, totals);
+  // Appended (the cases above keep their random streams): kernels to 7x7, strides to 3, pads to 3.
+  ConvCases<int8_t, int8_t>("conv2d wide geometry s8->s8", 200, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int8_t, int16_t>("conv2d wide geometry s8->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  ConvCases<int16_t, int16_t>("conv2d wide geometry s16->s16", 60, ConvGeometry::kWide, rng, simd, totals);
+  LayerNormCases<int8_t, int8_t>("layernorm s8->s8", 160, rng, simd, totals);
+  LayerNormCases<int16_t, int8_t>("layernorm s16->s8", 80, rng, simd, totals);
+  LayerNormCases<int8_t, int16_t>("layernorm s8->s16", 80, rng, simd, totals);
+  LayerNormCases<int16_t, int16_t>("layernorm s16->s16", 160, rng, simd, totals);
+  SoftmaxExpCases(rng, simd, totals);
+  SoftmaxCases<int8_t, uint8_t>("softmax s8->u8", 160, rng, simd, totals);
+  SoftmaxCases<int8_t, int16_t>("softmax s8->s16", 120, rng, simd, totals);
+  SoftmaxCases<int16_t, uint8_t>("softmax s16->u8", 120, rng, simd, totals);
+  SoftmaxCases<int16_t, int16_t>("softmax s16->s16", 160, rng, simd, totals);
 #ifdef SQHOI_FIRMWARE_WRONG_GOLDEN
   totals.hash_scalar ^= 1u;
 #endif
