@@ -463,7 +463,9 @@ Status CheckIo(const Plan& p) {
   if (T(p, p.frame_output).dtype == DType::kInt16 && T(p, p.frame_output).q.zero_point != 0)
     return Invalid("plan: int16 frame features need zero point 0", 0, T(p, p.frame_output).q.zero_point);
   if (!(T(p, p.frame_input).shape == MakeShape(c.image_height, c.image_width, 3)))
-    return Invalid("plan: frame_input must be [H, W, 3]", int64_t{c.image_height} * c.image_width * 3, T(p, p.frame_input).bytes);
+    // In pixels: H * W * 3 overflows int64 for a config's sizes near INT32_MAX (found by fuzz_plan).
+    return Invalid("plan: frame_input must be [H, W, 3] (expected, found: pixels)", int64_t{c.image_height} * c.image_width,
+                   T(p, p.frame_input).bytes / 3);
   if (T(p, p.frame_output).shape.elements() != c.d_model)
     return Invalid("plan: frame_output must be [d]", c.d_model, T(p, p.frame_output).shape.elements());
   if (!(T(p, p.clip_input).shape == MakeShape(c.frames, c.d_model))) return Invalid("plan: clip_input must be [T, d]");
